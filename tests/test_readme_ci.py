@@ -15,9 +15,7 @@ def _quickstart():
 
 def test_quickstart_has_exactly_the_two_commands():
     first, second = _quickstart()
-    assert first.startswith("pip install ") and first.endswith(
-        "skilltransfer import lasa:Angle -o angle.h5 && skilltransfer info angle.h5"
-    )
+    assert first.startswith("pip install ") and first.endswith("&& skilltransfer demo")
     assert second.startswith('pip install ".[test]"') and second.endswith("python -m pytest")
 
 

@@ -433,7 +433,7 @@ def shell(
         raise typer.Exit(1)
 
 
-from . import cli_skills  # noqa: E402,F401 - registers learn, generalize, reproduce on app
+from . import cli_demo, cli_skills  # noqa: E402,F401 - register demo, learn, generalize, reproduce on app
 
 
 def main() -> None:

@@ -258,3 +258,18 @@ def test_bad_arguments_are_named(option, value, error):
 def test_bad_demonstrate_arguments_are_named(kwargs, name):
     with pytest.raises(ValueError, match=name):
         Demonstrator(random_state=0).demonstrate(**kwargs)
+
+
+def test_the_recorded_motion_is_the_command_and_the_follower_sags_below_it(light, heavy):
+    """x is the leader's (commanded) tip; the measured follower hangs lower while carrying, more so for object 2."""
+    sag = {}
+    for name, (_, demos, truths) in (("light", light), ("heavy", heavy)):
+        drops = []
+        for demo, truth in zip(demos, truths):
+            np.testing.assert_allclose(demo.x, truth.intended_x, atol=2e-3)  # the IK of the intended path
+            carrying = between(truth, "lift", "above_goal")
+            drops.append(np.median(demo.x[carrying, 2] - truth.follower_x[carrying, 2]))
+            assert np.max(np.abs(demo.x[approach(truth)] - truth.follower_x[approach(truth)])) < 0.03
+        sag[name] = np.mean(drops)
+    # measured 13 mm (0.83 kg) and 16 mm (1.40 kg, stiffer strategy) at seed 3
+    assert 0.005 < sag["light"] < sag["heavy"] < 0.04

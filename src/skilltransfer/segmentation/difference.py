@@ -19,7 +19,7 @@ import numpy as np
 from ..data import PER_SAMPLE_FIELDS, Demonstration
 from ..validation import check_finite, describe, finite, float_array, positive_int, validate_time
 
-__all__ = ["difference_quotient", "difference_segments", "gaping_factor"]
+__all__ = ["difference_quotient", "difference_segments", "gaping_factor", "true_runs"]
 
 
 def difference_quotient(y: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -32,7 +32,7 @@ def gaping_factor(y_prime: np.ndarray, theta: float = 0.5) -> np.ndarray:
     return np.sign(y_prime - theta).astype(np.int8)
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """Inclusive (first, last) index pairs of the runs of True in a 1-D boolean mask."""
     padded = np.concatenate(([False], mask, [False])).astype(np.int8)
     edges = np.diff(padded)
@@ -134,7 +134,7 @@ def difference_segments(
     slope = difference_quotient(height, clock)
     xi = gaping_factor(slope, theta)
 
-    lifts = [r for r in _runs(xi == 1) if r[1] - r[0] + 1 >= min_run]
+    lifts = [r for r in true_runs(xi == 1) if r[1] - r[0] + 1 >= min_run]
     merged: list[list[int]] = []
     for first, last in lifts:
         if merged and first - merged[-1][1] - 1 < min_gap:
@@ -154,7 +154,7 @@ def difference_segments(
         falling = slope < -theta_down
         landed: list[tuple[int, int]] = [pieces[0]]
         for begin, end in pieces[1:]:
-            runs = [r for r in (_runs(falling[begin:end - 1]) if end - begin > 1 else []) if r[1] - r[0] + 1 >= min_run]
+            runs = [r for r in (true_runs(falling[begin:end - 1]) if end - begin > 1 else []) if r[1] - r[0] + 1 >= min_run]
             if not runs:
                 continue  # the pen never came down: travel in the air, not a stroke
             landed.append((begin + runs[0][1] + 1, end))

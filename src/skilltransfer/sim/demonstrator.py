@@ -32,11 +32,16 @@ and the demonstrator's raw sEMG — together with the ground truth the pipeline 
    activations *produce* (:meth:`stiffness_of`) is the ground truth.
 
 **What is recorded** (:class:`~skilltransfer.data.Demonstration`, on the 1 kHz run sampled at
-``rate_hz``): ``t`` (s, from 0), ``q``/``qd`` (follower joints, rad, rad/s), ``x`` (tool-tip position,
+``rate_hz``), as a leader–follower teaching log has it: the *motion* is the human's — the joint
+command the follower was given (the leader arm's posture, which the person moves), not the
+follower's measured posture, which sags under the load by its compliance (the measured tool tip is
+:attr:`GroundTruth.follower_x`). A skill learnt from the command and replayed on the follower sags
+once, as the demonstration did; learnt from the measured follower it would sag twice. Fields:
+``t`` (s, from 0), ``q``/``qd`` (the commanded joints, rad, rad/s), ``x`` (their tool-tip position,
 (T, 3) m, robot base frame; the orientation is held pointing down, its quaternion (w, x, y, z) is
 ``meta["orientation_wxyz"]`` and the largest deviation from it ``meta["orientation_error_max_rad"]``),
-``xd`` (m/s, finite differences of x), ``force`` ((T, 3) N: the held object's load on the flange as
-a wrist force sensor reads it — its weight plus inertia minus any support, the grasp weld's
+``xd`` (m/s, finite differences of x), ``force`` ((T, 3) N: the held object's load on the follower's
+flange as a wrist force sensor reads it — its weight plus inertia minus any support, the grasp weld's
 translational constraint force in world axes (the vector whose magnitude
 :class:`~skilltransfer.sim.scenes._placing.GraspLoad` gives: (0, 0, −m g) held still); zero while
 nothing is held; contacts of the bare gripper are not included — a successful demonstration has none), ``emg`` (raw sEMG :class:`~skilltransfer.data.Signal`, (N, C) at ``emg_rate_hz``,
@@ -59,6 +64,7 @@ dropped, not placed) is replaced by a new draw, up to ``max_attempts`` per demon
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import mujoco
@@ -68,7 +74,7 @@ from ..data import Demonstration, DemoSet, Signal
 from ..emg import SimulatedSubject
 from ..io.results import json_safe
 from ..validation import choice, nonnegative, positive_finite, positive_int
-from .demonstrator_performance import DOWN, K_MAX, K_MIN, PHYSICS_DT, Performance, Unreachable
+from .demonstrator_performance import DOWN, HOLD, K_MAX, K_MIN, PHYSICS_DT, Performance, Unreachable
 from .demonstrator_strategy import co_contraction, draw_plan, intended_path
 from .scenes import make
 
@@ -79,7 +85,7 @@ ROBOTS = ("baxter",)
 ENDPOINT_SPAN = np.array([800.0, 800.0, 800.0])
 """The demonstrator's endpoint stiffness rises by this at full co-contraction, N/m per axis."""
 CLEARANCE = 0.05
-"""Planned gap between the object's bottom and the obstacle's top, m: the person keeps 5 cm."""
+"""Default planned gap between the object's bottom and the obstacle's top, m."""
 META_KEYS = frozenset({"task", "robot", "arm", "object", "rate_hz", "emg_rate_hz", "attempts", "x", "force",
                        "orientation_wxyz", "orientation_error_max_rad", "units"})
 """The keys of a simulated Demonstration's ``meta``: what a real recording's log knows, nothing more."""
@@ -106,6 +112,9 @@ class GroundTruth:
         The endpoint force the activations were chosen for (the load the person holds up).
     intended_x : (T, 3) m
         The hand's intended tool-tip path.
+    follower_x : (T, 3) m
+        The follower's measured tool tip (the commanded ``x`` of the Demonstration minus the sag and lag
+        of its compliance).
     phases : tuple of str
         Phase names; ``phase_ends`` (P,) s their end times.
     speed : float
@@ -134,6 +143,7 @@ class GroundTruth:
     activations: np.ndarray
     human_force: np.ndarray
     intended_x: np.ndarray
+    follower_x: np.ndarray
     phases: tuple[str, ...]
     phase_ends: np.ndarray
     speed: float
@@ -170,6 +180,10 @@ class Demonstrator:
         ±8 %; see :mod:`~skilltransfer.sim.demonstrator_strategy`).
     max_attempts : int
         Draws allowed per demonstration before :meth:`demonstrate` raises.
+    clearance : float
+        The gap the person plans between the carried object's bottom and the obstacle's top, m
+        (default 5 cm; the book's lift-place tutor lifts "as low as possible", about 2 cm). The
+        follower's sag under the load takes some of it.
     random_state : int, numpy Generator or None
         Seeds the subject's muscles and every draw. Successive :meth:`demonstrate` calls continue
         the same stream (more demonstrations of the same person).
@@ -183,7 +197,7 @@ class Demonstrator:
 
     def __init__(self, task: str = "lift_place", robot: str = "baxter", n_channels: int = 8,
                  emg_rate_hz: float = 2000.0, rate_hz: float = 100.0, variability: float = 1.0,
-                 max_attempts: int = 3, random_state: Any = None):
+                 max_attempts: int = 3, clearance: float = CLEARANCE, random_state: Any = None):
         self.task = choice(task, "task", TASKS)
         self.robot = choice(robot, "robot", ROBOTS)
         self.n_channels = positive_int(n_channels, "n_channels", 6)
@@ -197,6 +211,7 @@ class Demonstrator:
         if self.variability > 2.0:
             raise ValueError(f"variability: expected 0 to 2 (1 = nominal human variability), got {variability!r}")
         self.max_attempts = positive_int(max_attempts, "max_attempts")
+        self.clearance = positive_finite(clearance, "clearance")
         self._rng = np.random.default_rng(random_state)
         self.subject = SimulatedSubject(self.n_channels, self.emg_rate_hz,
                                         random_state=int(self._rng.integers(2**32)))
@@ -243,14 +258,15 @@ class Demonstrator:
             scene = make(self.task, robot=self.robot, **scene_options)
             arm = scene.arms[scene.primary]
             start = arm.fk(np.asarray(scene.initial_q[scene.primary], dtype=float))[:3, 3]
-            plan = draw_plan(scene.carry_plan(CLEARANCE), start, self.variability, self._rng)
+            plan = draw_plan(scene.carry_plan(self.clearance), start, self.variability, self._rng)
             mass = float(scene.mass)
 
             def p_of(t, plan=plan, mass=mass):
                 return co_contraction(plan, mass, t)
 
             try:
-                performance = Performance(scene, plan, p_of, self.rate_hz)
+                performance = Performance(scene, partial(intended_path, plan), p_of, plan.grasp_time,
+                                          plan.release_time, float(plan.ends[-1] + HOLD), self.rate_hz)
             except Unreachable as error:
                 failed.append({"reason": "unreachable", "message": str(error)})
                 continue
@@ -267,9 +283,10 @@ class Demonstrator:
         every = performance.every
         m = rollout.t[::every].size
         t = np.arange(m) / self.rate_hz
-        q, qd = rollout.q[::every], rollout.qd[::every]
-        x = rollout.ee_pose[::every, :3, 3]
-        rotation = rollout.ee_pose[::every, :3, :3]
+        q, qd = performance.q_ref[::every][:m], performance.qd_ref[::every][:m]
+        arm = scene.arms[scene.primary]
+        commanded = np.array([arm.fk(qk) for qk in q])
+        x, rotation = commanded[:, :3, 3], commanded[:, :3, :3]
         deviation = np.arccos(np.clip((np.einsum("tij,ij->t", rotation, DOWN) - 1.0) / 2.0, -1.0, 1.0))
         force = performance.load[:m]
         human_force = -force
@@ -284,7 +301,7 @@ class Demonstrator:
         mujoco.mju_mat2Quat(quat, DOWN.reshape(-1))
         meta = {"task": self.task, "robot": self.robot, "arm": scene.primary, "object": scene.carried,
                 "rate_hz": self.rate_hz, "emg_rate_hz": self.emg_rate_hz, "attempts": attempt,
-                "x": "tool-tip position in the robot base frame",
+                "x": "commanded tool-tip position (the leader's), robot base frame",
                 "force": "held object's load on the flange (wrist force sensor), N",
                 "orientation_wxyz": quat.tolist(), "orientation_error_max_rad": float(deviation.max()),
                 "units": {"x": "m", "xd": "m/s", "force": "N", "emg": "sEMG (raw, a.u.)"}}
@@ -292,7 +309,8 @@ class Demonstrator:
                              name=name, meta=meta)
         truth = GroundTruth(t=t, co_contraction=p, endpoint_stiffness=self.subject.stiffness_of(activations),
                             joint_stiffness=performance.k_ref[::every][:m], activations=activations,
-                            human_force=human_force, intended_x=intended_path(plan, t), phases=plan.names,
+                            human_force=human_force, intended_x=intended_path(plan, t),
+                            follower_x=rollout.ee_pose[::every, :3, 3][:m], phases=plan.names,
                             phase_ends=plan.ends, speed=plan.speed, grasp_time_s=plan.grasp_time,
                             release_time_s=plan.release_time, object_mass_kg=float(scene.mass),
                             success=bool(rollout.success), metrics=dict(rollout.metrics), attempts=attempt,

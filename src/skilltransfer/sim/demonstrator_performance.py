@@ -1,10 +1,11 @@
-"""Performing one drawn demonstration on the follower: joint path, variable joint impedance, gripper, load.
+"""Performing a carry on the follower: joint path, variable joint impedance, gripper, load.
 
-The robot side of :class:`~skilltransfer.sim.demonstrator.Demonstrator`: the intended tool-tip path
-becomes a joint reference, the follower tracks it with
+The robot side of :class:`~skilltransfer.sim.demonstrator.Demonstrator` (the person's intended path
+and co-contraction) and of the pipeline's reproduction (:mod:`skilltransfer.pipeline`: a generalised
+path and stiffness indicator): the tool-tip path becomes a joint reference, the follower tracks it with
 :class:`~skilltransfer.control.JointImpedance` whose stiffness follows the person's co-contraction,
 ``K(t) = K_MIN + (K_MAX − K_MIN) p(t)`` per joint (:func:`~skilltransfer.control.indicator_to_stiffness`,
-chapters 4–5), the gripper closes and opens at the plan's moments, and the held object's load on the
+chapters 4–5), the gripper closes and opens at the given moments, and the held object's load on the
 flange is logged at the recording rate.
 """
 
@@ -16,7 +17,6 @@ from scipy.interpolate import CubicSpline
 from ..control import JointImpedance, indicator_to_stiffness
 from ..control.protocol import Reference
 from ..robots.ik import track
-from .demonstrator_strategy import Plan, intended_path
 from .rollout import Rollout, run
 from .scenes._placing import GraspLoad
 from .simulation import Simulation
@@ -46,9 +46,9 @@ class Unreachable(RuntimeError):
 
 
 class Performance:
-    """One attempt run on the follower: the 1 kHz reference, the gripper events and the load log.
+    """One carry run on the follower: the 1 kHz reference, the gripper events and the load log.
 
-    The intended path is turned into joints at ``rate_hz`` (damped least squares warm-started at
+    The tool-tip path is turned into joints at ``rate_hz`` (damped least squares warm-started at
     the previous sample, :func:`~skilltransfer.robots.ik.track`; the start by a full IK from the
     scene's initial posture, where the run then starts), and a clamped cubic spline gives q*, q̇*
     at every 1 ms step; the joint stiffness follows p(t) at the same steps.
@@ -57,17 +57,23 @@ class Performance:
     ----------
     scene : CarryScene
         A fresh lift-place or water-lifting scene.
-    plan : Plan
-        The drawn via points and timing.
+    path_of : callable ``t (T,) s -> (T, 3) m``
+        The tool-tip path (robot base frame), held pointing down; held at its end after it.
     p_of : callable ``t (T,) s -> p (T,)``
-        The co-contraction of this demonstration.
+        The stiffness indicator (the person's co-contraction, or a skill's), 0–1; values outside are
+        clipped by :func:`~skilltransfer.control.indicator_to_stiffness`, which counts them
+        (:attr:`stiffness_clipped`).
+    grasp_time, release_time : float
+        When the gripper closes on the scene's graspable body and opens again, s (0 ≤ grasp < release).
+    duration : float
+        Length of the run, s.
     rate_hz : float
         The recording rate (a divisor of 1 / ``PHYSICS_DT``).
 
     Attributes
     ----------
     steps : int
-        Physics steps of the run (S = the plan's duration plus ``HOLD``, at ``PHYSICS_DT``).
+        Physics steps of the run (S = ``duration`` at ``PHYSICS_DT``).
     every : int
         Physics steps per recorded sample (1 / (``rate_hz`` · ``PHYSICS_DT``)).
     q0 : (n,) rad
@@ -76,6 +82,8 @@ class Performance:
         The joint reference and its velocity at every physics step.
     k_ref : (S, n) N·m/rad
         The joint stiffness at every physics step, ``K_MIN + (K_MAX − K_MIN) p(t)``.
+    stiffness_clipped : float
+        Fraction of the physics steps at which p(t) was outside [0, 1] and clipped.
     grasp_step, release_step : int
         The physics steps at which the gripper closes and opens.
     body : str
@@ -94,16 +102,17 @@ class Performance:
         more than ``IK_TOLERANCE``).
     """
 
-    def __init__(self, scene, plan: Plan, p_of, rate_hz: float):
-        self.scene, self.plan = scene, plan
+    def __init__(self, scene, path_of, p_of, grasp_time: float, release_time: float, duration: float, rate_hz: float):
+        if not 0.0 <= grasp_time < release_time:
+            raise ValueError(f"grasp_time, release_time: expected 0 <= grasp < release, got {grasp_time!r}, {release_time!r}")
+        self.scene = scene
         arm = scene.arms[scene.primary]
-        duration = float(plan.ends[-1] + HOLD)
         self.steps = int(round(duration / PHYSICS_DT))
         self.every = int(round(1.0 / (rate_hz * PHYSICS_DT)))
         coarse = np.arange(0, self.steps + self.every, self.every) * PHYSICS_DT
         self.pose = np.eye(4)
         self.pose[:3, :3] = DOWN
-        path = intended_path(plan, coarse)
+        path = np.asarray(path_of(coarse), dtype=float)
         q = np.empty((coarse.size, arm.n_joints))
         self.pose[:3, 3] = path[0]
         solved = arm.ik(self.pose, np.asarray(scene.initial_q[scene.primary], dtype=float), restarts=4)
@@ -121,9 +130,11 @@ class Performance:
         fine = np.arange(self.steps) * PHYSICS_DT
         spline = CubicSpline(coarse, q, bc_type="clamped")
         self.q_ref, self.qd_ref = spline(fine), spline(fine, 1)
-        self.k_ref = indicator_to_stiffness(p_of(fine), K_MIN, K_MAX).stiffness
-        self.grasp_step = int(round(plan.grasp_time / PHYSICS_DT))
-        self.release_step = int(round(plan.release_time / PHYSICS_DT))
+        mapped = indicator_to_stiffness(p_of(fine), K_MIN, K_MAX)
+        self.k_ref = mapped.stiffness
+        self.stiffness_clipped = float(np.mean(mapped.saturated))
+        self.grasp_step = int(round(grasp_time / PHYSICS_DT))
+        self.release_step = int(round(release_time / PHYSICS_DT))
         self.body = next(iter(scene.graspable))
         self.load = np.zeros((len(range(0, self.steps, self.every)), 3))
         self.grasped = False

@@ -1,0 +1,210 @@
+"""The pipeline's stages run in order, each result saved in a run directory, re-runnable from any stage.
+
+| stage         | reads                                | writes (in the run directory)                |
+|---------------|--------------------------------------|----------------------------------------------|
+| `demonstrate` | the configuration                    | demos.h5, calibration.npz, truth.npz          |
+| `stiffness`   | demos.h5, calibration.npz            | stiffness.npz                                 |
+| `segment`     | demos.h5, stiffness.npz              | segments.json                                 |
+| `learn`       | … , segments.json                    | aligned_<segment>.h5, skill_<segment>.npz     |
+| `generalise`  | … , skill_<segment>.npz              | motions.npz, generalisation.json              |
+| `reproduce`   | motions.npz                          | reproduction.json, traces.npz                 |
+| `evaluate`    | truth.npz and everything above       | evaluation.json                               |
+
+``truth.npz`` (the simulator's ground truth) is read by ``evaluate`` only. ``config.toml`` records the
+configuration of the run; :meth:`Pipeline.run` with ``start="learn"`` (say) loads what the earlier
+stages saved and redoes the rest, so a changed DMP setting costs no new demonstrations.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..io import load, save
+from ..io.results import write_json
+from ..skills import load_skill, save_skill
+from ..validation import choice
+from .config import PipelineConfig, is_config_file
+from .evaluation import evaluate
+from .generalisation import CarryMotion, generalise
+from .recording import Calibration, load_truth, record, save_truth
+from .reproduction import reproduce_all
+from .segment_skills import learn_segments
+from .segments import SEGMENTS, CarrySegmentation, segment_demos
+from .stiffness import estimate_stiffness, with_indicator
+
+__all__ = ["STAGES", "Pipeline"]
+
+STAGES = ("demonstrate", "stiffness", "segment", "learn", "generalise", "reproduce", "evaluate")
+CONFIG_FILE = "config.toml"
+
+
+class Pipeline:
+    """The configured pipeline on one run directory.
+
+    Parameters
+    ----------
+    config : PipelineConfig
+    out_dir : path
+        The run directory; created when missing. An existing non-empty directory must be a run
+        directory (hold a ``config.toml`` this module wrote), so that a mistyped ``--out`` never mixes
+        outputs into a user's folder.
+
+    Attributes
+    ----------
+    state : dict
+        The stages' results in memory after :meth:`run` (``demos``, ``calibration``, ``truth``,
+        ``stiffness_demos``, ``endpoint_stiffness``, ``segmentation``, ``aligned``, ``skills``,
+        ``motions``, ``generalisation``, ``reproduction``, ``traces``, ``evaluation``).
+    timings_s : dict
+        Seconds each stage took in the last :meth:`run`.
+    """
+
+    def __init__(self, config: PipelineConfig, out_dir: str | Path):
+        if not isinstance(config, PipelineConfig):
+            raise TypeError(f"config: expected a PipelineConfig, got {type(config).__name__}")
+        self.config = config
+        self.out = Path(out_dir)
+        if self.out.exists() and (not self.out.is_dir() or (any(self.out.iterdir())
+                                                             and not is_config_file(self.out / CONFIG_FILE))):
+            raise FileExistsError(f"{self.out}: exists and is not a pipeline run directory (no {CONFIG_FILE} of "
+                                  f"ours); choose another --out")
+        self.state: dict[str, Any] = {}
+        self.timings_s: dict[str, float] = {}
+
+    def run(self, start: str = "demonstrate", progress: Callable[[str, str], None] | None = None) -> dict[str, Any]:
+        """Run the stages from ``start`` on (loading the earlier ones' saved results); the results dict.
+
+        ``progress(stage, detail)`` is called as each stage (and each reproduction) begins.
+        """
+        first = STAGES.index(choice(start, "start", STAGES))
+        self.out.mkdir(parents=True, exist_ok=True)
+        if first > 0:
+            self._load_before(first)
+        self.config.write(self.out / CONFIG_FILE)
+        self.timings_s = {}
+        for stage in STAGES[first:]:
+            if progress is not None:
+                progress(stage, "")
+            began = time.perf_counter()
+            getattr(self, f"_{stage}")(progress)
+            self.timings_s[stage] = time.perf_counter() - began
+        return self.results()
+
+    # ---- the stages: compute, then save -------------------------------------------------------------
+    def _demonstrate(self, progress) -> None:
+        demos, calibration, truths = record(self.config)
+        save(demos, self.out / "demos.h5")
+        calibration.save(self.out / "calibration.npz")
+        save_truth(truths, demos.names, self.out / "truth.npz")
+        self.state.update(demos=demos, calibration=calibration, truth=load_truth(self.out / "truth.npz"))
+
+    def _stiffness(self, progress) -> None:
+        stiffness_demos, endpoint = estimate_stiffness(self.state["demos"], self.state["calibration"])
+        arrays = {}
+        for demo in stiffness_demos:
+            arrays[f"{demo.name}/p"] = demo.stiffness[:, 0]
+            arrays[f"{demo.name}/endpoint"] = endpoint[demo.name]
+        np.savez_compressed(self.out / "stiffness.npz", **arrays)
+        self.state.update(stiffness_demos=stiffness_demos, endpoint_stiffness=endpoint)
+
+    def _segment(self, progress) -> None:
+        segmentation = segment_demos(self.state["stiffness_demos"], self.config)
+        write_json(self.out / "segments.json", [s.to_dict() for s in segmentation])
+        self.state["segmentation"] = segmentation
+
+    def _learn(self, progress) -> None:
+        aligned, skills = learn_segments(self.state["stiffness_demos"], self.state["segmentation"], self.config)
+        for name in SEGMENTS:
+            save(aligned[name], self.out / f"aligned_{name}.h5")
+            save_skill(skills[name], self.out / f"skill_{name}.npz")
+        self.state.update(aligned=aligned, skills=skills)
+
+    def _generalise(self, progress) -> None:
+        motions, numbers = generalise(self.state["skills"], self.state["stiffness_demos"],
+                                      self.state["segmentation"], self.config)
+        arrays = {}
+        for condition, m in motions.items():
+            arrays.update({f"{condition}/t": m.t, f"{condition}/x": m.x, f"{condition}/p": m.p,
+                           f"{condition}/events": np.array([m.grasp_time, m.release_time, m.obj, m.stiffness_goal])})
+        np.savez_compressed(self.out / "motions.npz", **arrays)
+        write_json(self.out / "generalisation.json", numbers)
+        self.state.update(motions=motions, generalisation=numbers)
+
+    def _reproduce(self, progress) -> None:
+        def each(condition: str) -> None:
+            if progress is not None:
+                progress("reproduce", condition)
+
+        metrics, traces = reproduce_all(self.state["motions"], self.config, each)
+        write_json(self.out / "reproduction.json", metrics)
+        np.savez_compressed(self.out / "traces.npz",
+                            **{f"{c}/{k}": v for c, trace in traces.items() for k, v in trace.items()})
+        self.state.update(reproduction=metrics, traces=traces)
+
+    def _evaluate(self, progress) -> None:
+        if "truth" not in self.state:
+            self.state["truth"] = load_truth(self.out / "truth.npz")
+        evaluation = evaluate(self.state, self.config)
+        write_json(self.out / "evaluation.json", evaluation)
+        self.state["evaluation"] = evaluation
+
+    # ---- loading what earlier stages saved ---------------------------------------------------------
+    def _load_before(self, first: int) -> None:
+        try:
+            self._load_saved(first)
+        except FileNotFoundError as error:
+            raise FileNotFoundError(f"{self.out}: cannot start at {STAGES[first]!r}: an earlier stage's output is "
+                                    f"missing ({Path(error.filename or str(error)).name}); run from an earlier stage") from None
+
+    def _load_saved(self, first: int) -> None:
+        out, state = self.out, self.state
+        demos = load(out / "demos.h5")
+        state.update(demos=demos, calibration=Calibration.load(out / "calibration.npz"))
+        if first > STAGES.index("stiffness"):
+            with np.load(out / "stiffness.npz", allow_pickle=False) as f:
+                state["endpoint_stiffness"] = {d.name: f[f"{d.name}/endpoint"] for d in demos}
+                p = {d.name: f[f"{d.name}/p"] for d in demos}
+            state["stiffness_demos"] = with_indicator(demos, p)
+        if first > STAGES.index("segment"):
+            state["segmentation"] = [CarrySegmentation(**s) for s in json.loads((out / "segments.json").read_text())]
+        if first > STAGES.index("learn"):
+            state["aligned"] = {name: load(out / f"aligned_{name}.h5") for name in SEGMENTS}
+            state["skills"] = {name: load_skill(out / f"skill_{name}.npz") for name in SEGMENTS}
+        if first > STAGES.index("generalise"):
+            state["motions"] = _load_motions(out / "motions.npz")
+            state["generalisation"] = json.loads((out / "generalisation.json").read_text())
+        if first > STAGES.index("reproduce"):
+            state["reproduction"] = json.loads((out / "reproduction.json").read_text())
+            with np.load(out / "traces.npz", allow_pickle=False) as f:
+                traces: dict[str, dict[str, np.ndarray]] = {}
+                for key in f.files:
+                    condition, field = key.split("/", 1)
+                    traces.setdefault(condition, {})[field] = f[key]
+            state["traces"] = traces
+
+    def results(self) -> dict[str, Any]:
+        """What the run measured (JSON-able): configuration, stiffness, segments, generalisation,
+        reproduction metrics per condition, the evaluation against the ground truth and the timings."""
+        s = self.state
+        return {"config": self.config.__dict__ | {"goal_offset_m": list(self.config.goal_offset_m),
+                                                   "conditions": list(self.config.conditions)},
+                "segmentation": [seg.to_dict() for seg in s.get("segmentation", [])],
+                "generalisation": s.get("generalisation"), "reproduction": s.get("reproduction"),
+                "evaluation": s.get("evaluation"), "timings_s": dict(self.timings_s)}
+
+
+def _load_motions(path: Path) -> dict[str, CarryMotion]:
+    with np.load(path, allow_pickle=False) as f:
+        conditions = sorted({key.split("/", 1)[0] for key in f.files}, key=lambda c: f.files.index(f"{c}/t"))
+        motions = {}
+        for c in conditions:
+            grasp, release, obj, goal = f[f"{c}/events"]
+            motions[c] = CarryMotion(f[f"{c}/t"], f[f"{c}/x"], f[f"{c}/p"], float(grasp), float(release), int(obj),
+                                     float(goal))
+    return motions
