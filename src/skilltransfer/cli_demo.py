@@ -13,6 +13,11 @@ from .cli import _cell, _console, _user_errors, app
 from .pipeline import STAGES, Pipeline, PipelineConfig
 from .pipeline.runner import CONFIG_FILE
 
+CONSOLE_COLUMNS = {"condition": "condition", "book": "book", "stiffness goal": "p goal", "success": "success",
+                   "clearance mm": "clearance mm", "goal distance mm": "to goal mm", "tracking RMS mm": "track mm",
+                   "peak flange force N": "peak N"}
+"""The report table's columns shown on the console, with short headers (the report has them all)."""
+
 
 @app.command()
 def demo(
@@ -61,12 +66,11 @@ def demo(
             from .pipeline.demo_report import condition_rows, write_demo_report
 
             page = write_demo_report(pipeline, results)
-    rows = condition_rows(results["reproduction"])
     table = Table(title=f"lift-place to the new goal (seed {chosen.seed}, {chosen.n_demonstrations} demonstrations)")
-    for column in rows[0]:
+    for column in CONSOLE_COLUMNS.values():
         table.add_column(column, overflow="fold")
-    for row in rows:
-        table.add_row(*(_cell(v) for v in row.values()))
+    for row in condition_rows(results["reproduction"]):
+        table.add_row(*(_cell(row[key]) for key in CONSOLE_COLUMNS))
     console.print(table)
     ev = results["evaluation"]
     console.print(f"sEMG stiffness vs truth: r >= {ev['stiffness_r_min']:.3f}; grasp/release found within "

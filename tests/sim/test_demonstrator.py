@@ -271,5 +271,5 @@ def test_the_recorded_motion_is_the_command_and_the_follower_sags_below_it(light
             drops.append(np.median(demo.x[carrying, 2] - truth.follower_x[carrying, 2]))
             assert np.max(np.abs(demo.x[approach(truth)] - truth.follower_x[approach(truth)])) < 0.03
         sag[name] = np.mean(drops)
-    # measured 13 mm (0.83 kg) and 16 mm (1.40 kg, stiffer strategy) at seed 3
+    # measured 9.8 mm (0.83 kg) and 12.3 mm (1.40 kg, stiffer strategy) for the first draw at seed 3
     assert 0.005 < sag["light"] < sag["heavy"] < 0.04

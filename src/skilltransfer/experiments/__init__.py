@@ -32,6 +32,8 @@ EXPERIMENTS: dict[str, str] = {
     "block_pushing_elm": "block_pushing_elm",
     "vr_circle_points": "vr_circle_points",
     "writing_mu": "writing_mu",
+    "lift_place": "lift_place",
+    "pouring": "pouring",
 }
 """Experiment name → module in this package; each module has ``BOOK`` (dict) and ``run(seed, quick)``."""
 

@@ -22,8 +22,8 @@ __all__ = ["condition_rows", "write_demo_report"]
 LABELS = {"demonstrated_light": "object 1, demonstrated stiffness", "demonstrated": "object 2, demonstrated stiffness",
           "generalised": "object 2, generalised stiffness", "soft": "object 2, constant soft gains",
           "rigid": "object 2, constant rigid gains"}
-BOOK = {"demonstrated_light": "7/7 succeed (subtask 1)", "demonstrated": "1/7 succeed (subtask 2)",
-        "generalised": "6/7 succeed (subtask 3)", "soft": "—", "rigid": "—"}
+BOOK = {"demonstrated_light": "7/7 (subtask 1)", "demonstrated": "1/7 (subtask 2)",
+        "generalised": "6/7 (subtask 3)", "soft": "—", "rigid": "—"}
 COLOURS = dict(zip(CONDITIONS, ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple")))
 
 
