@@ -22,6 +22,8 @@ __all__ = ["EXPERIMENTS", "names", "run"]
 
 EXPERIMENTS: dict[str, str] = {
     "lifting": "lifting",
+    "writing": "writing",
+    "hrh_writing": "hrh_writing",
     "plugging": "plugging",
     "push_pull_admittance": "push_pull_admittance",
     "nn_payload": "nn_payload",
