@@ -1,7 +1,10 @@
 """Write docs/experiments.md from the JSON of ``skilltransfer experiments [--quick] --json FILE``.
 
     skilltransfer experiments --quick --json /tmp/experiments.json
-    python docs/experiments_page.py /tmp/experiments.json docs/experiments.md
+    python docs/experiments_page.py docs/experiments.md /tmp/experiments.json [MORE.json ...]
+
+Several JSON files (each a list of results or one result) are merged, later ones replacing earlier
+results of the same experiment.
 
 Every claim of every experiment becomes a row (agrees or not); a disagreeing claim shows the
 experiment's own note explaining it (an experiment without a note for a disagreement is an error).
@@ -49,9 +52,13 @@ def page(results: list[dict], command: str) -> str:
 
 
 if __name__ == "__main__":
-    source, target = Path(sys.argv[1]), Path(sys.argv[2])
-    data = json.loads(source.read_text(encoding="utf-8"))
-    results = data if isinstance(data, list) else [data]
+    target = Path(sys.argv[1])
+    merged: dict[str, dict] = {}
+    for source in sys.argv[2:]:
+        data = json.loads(Path(source).read_text(encoding="utf-8"))
+        for result in data if isinstance(data, list) else [data]:
+            merged[result["name"]] = result
+    results = list(merged.values())
     quick = " --quick" if results[0].get("quick") else ""
     target.write_text(page(results, f"skilltransfer experiments{quick} --json"), encoding="utf-8")
     print(f"wrote {target}")

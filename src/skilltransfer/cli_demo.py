@@ -66,7 +66,7 @@ def demo(
             from .pipeline.demo_report import condition_rows, write_demo_report
 
             page = write_demo_report(pipeline, results)
-    table = Table(title=f"lift-place to the new goal (seed {chosen.seed}, {chosen.n_demonstrations} demonstrations)")
+    table = Table(title=f"{chosen.task} to the new goal (seed {chosen.seed}, {chosen.n_demonstrations} demonstrations)")
     for column in CONSOLE_COLUMNS.values():
         table.add_column(column, overflow="fold")
     for row in condition_rows(results["reproduction"]):

@@ -81,7 +81,7 @@ def test_registry_result_is_json(outcome, monkeypatch):
     monkeypatch.setattr(po, "experiment", lambda seed, quick: out)
     result = experiments.run("pushing_two_objects", seed=0, quick=True)
     loaded = json.loads(json.dumps(result, allow_nan=False))
-    assert loaded["agrees"] == EXPECTED and "force_only" in loaded["notes"]
+    assert loaded["agrees"] == EXPECTED and "force_only_large_force_variance" in loaded["notes"]
 
 
 def test_push_force_statistics():

@@ -100,7 +100,7 @@ def test_segmentation_on_a_synthetic_carry():
     x = np.column_stack([np.cumsum(speed) * 0.01, np.zeros_like(t), np.zeros_like(t)])
     demo = Demonstration(t=t, x=x, xd=np.column_stack([speed, 0 * t, 0 * t]), force=np.column_stack([0 * t, 0 * t, -load]),
                          name="synthetic")
-    seg = segment_carry(demo, theta=20.0, still_speed=0.01)
+    seg = segment_carry(demo, theta=2.0, still_speed=0.01)
     assert t[seg.lift] == pytest.approx(2.0, abs=0.011) and t[seg.set_down] == pytest.approx(6.0, abs=0.011)
     assert t[seg.grasp] == pytest.approx(1.75, abs=0.011)  # middle of the pause up to the lift-off (1.5-2.0 s)
     assert t[seg.release] == pytest.approx(6.59, abs=0.011)  # end of the pause after the set-down

@@ -35,6 +35,7 @@ EXPERIMENTS: dict[str, str] = {
     "vr_circle_points": "vr_circle_points",
     "writing_mu": "writing_mu",
     "lift_place": "lift_place",
+    "water_lifting": "water_lifting",
     "pouring": "pouring",
 }
 """Experiment name → module in this package; each module has ``BOOK`` (dict) and ``run(seed, quick)``."""

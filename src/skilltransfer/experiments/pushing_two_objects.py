@@ -279,7 +279,7 @@ def summarise(out: dict[str, Any]) -> dict[str, Any]:
                      f"{semg['stapler_peak_force_N']:.1f} N: without F* only the stiffness pushes, on x* − x, and x* "
                      "goes no deeper than the demonstrated positions (where the hand's force held the tool, not "
                      f"its path), so the spring balances it before the {press:.0f} N that registers",
-        "force_only": "differs from the book: the constant 1000 N/m tracks better and succeeds, but the bottle "
+        "force_only_large_force_variance": "differs from the book: the constant 1000 N/m tracks better and succeeds, but the bottle "
                       f"contact is no less stable (push-force std {force['push_force_std_N']:.2f} N against "
                       f"{both['push_force_std_N']:.2f} N, contact breaks {force['bottle_contact_breaks']} against "
                       f"{both['bottle_contact_breaks']}): in this scene the bottle is pushed sideways at 1.5 cm "

@@ -15,6 +15,7 @@ from typing import Any
 
 from ..io.atomic import atomic_output
 from ..validation import choice, nonnegative, positive_finite, positive_int
+from .tasks import TASKS
 
 __all__ = ["ALIGNMENTS", "CONDITIONS", "SEGMENTATIONS", "PipelineConfig", "is_config_file"]
 
@@ -36,15 +37,16 @@ class PipelineConfig:
     ----------
     seed : int
         Seeds the demonstrator (its muscles, every draw) and every other random choice.
-    task : {"lift_place"}
-        The carry task of the demonstrations and reproductions.
+    task : {"lift_place", "water_lifting"}
+        The carry task of the demonstrations and reproductions (:mod:`~skilltransfer.pipeline.tasks`).
     n_demonstrations : int
         Demonstrations recorded (the issue's 6).
     variability : float
         Human variability of the demonstrator (1 = nominal; :class:`~skilltransfer.sim.demonstrator.Demonstrator`).
-    clearance_m : float
-        The gap the tutor plans over the obstacle, m: "as low as possible" (book, lift-place), 1.7 cm planned:
-        about 5 mm are left under the follower's sag with object 1.
+    clearance_m : float or None
+        The gap the tutor plans over the obstacle, m; default the task's: lift-place "as low as possible"
+        (the book), 1.7 cm planned, of which the follower's sag with object 1 leaves about 5 mm; water
+        lifting 5 cm.
     calibration_repeats : int
         Trials per direction and force level of the sEMG calibration (3.1) (book: 3).
     calibration_s : float
@@ -52,8 +54,8 @@ class PipelineConfig:
     segmentation : {"difference"}
         The segmentation stage's method (:mod:`~skilltransfer.pipeline.segments`).
     load_rate_threshold : float
-        θ of the difference method on the flange load, N/s: a load rising faster marks the lift-off,
-        falling faster the set-down.
+        θ of the difference method on the flange load, in held loads per second (2: a load rising by
+        twice the held load per second marks the lift-off, falling as fast the set-down).
     still_speed : float
         The hand counts as still below this speed, m/s (the grasp and release pauses).
     alignment : {"dtw", "gtw"}
@@ -64,9 +66,10 @@ class PipelineConfig:
         DMP spring constant (book: 150; D = 2√K ≈ 25).
     goal_offset_m : (3,) m
         Where the new goal mark is, relative to the demonstrated one (book: 5 cm away).
-    heavy_mass_kg : float
-        The heavier object's mass (book: object 2, 1.40 kg); its stiffness goal is raised by the ratio
-        of this to the mass the demonstrations' load shows (:mod:`~skilltransfer.pipeline.generalisation`).
+    heavy_mass_kg : float or None
+        The heavier object's mass; default the task's (lift-place object 2: 1.40 kg; a full bottle:
+        0.55 kg). Its stiffness goal is raised by the ratio of this to the mass the demonstrations' load
+        shows (:mod:`~skilltransfer.pipeline.generalisation`).
     conditions : tuple of str
         The reproductions to run (:data:`CONDITIONS`).
     """
@@ -75,24 +78,28 @@ class PipelineConfig:
     task: str = "lift_place"
     n_demonstrations: int = 6
     variability: float = 1.0
-    clearance_m: float = 0.017
+    clearance_m: float | None = None
     calibration_repeats: int = 3
     calibration_s: float = 2.0
     segmentation: str = "difference"
-    load_rate_threshold: float = 20.0
+    load_rate_threshold: float = 2.0
     still_speed: float = 0.01
     alignment: str = "dtw"
     n_basis_motion: int = 100
     n_basis_stiffness: int = 50
     K: float = 150.0
     goal_offset_m: tuple[float, float, float] = (0.0, 0.05, 0.0)
-    heavy_mass_kg: float = 1.40
+    heavy_mass_kg: float | None = None
     conditions: tuple[str, ...] = CONDITIONS
 
     def __post_init__(self) -> None:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed: expected a non-negative integer, got {self.seed!r}")
-        choice(self.task, "task", ["lift_place"])
+        setup = TASKS[choice(self.task, "task", list(TASKS))]
+        if self.clearance_m is None:
+            object.__setattr__(self, "clearance_m", setup.clearance_m)
+        if self.heavy_mass_kg is None:
+            object.__setattr__(self, "heavy_mass_kg", setup.heavy_mass_kg)
         positive_int(self.n_demonstrations, "n_demonstrations", 2)
         nonnegative(self.variability, "variability")
         positive_finite(self.clearance_m, "clearance_m")
@@ -142,7 +149,7 @@ class PipelineConfig:
         if unknown:
             raise ValueError(f"{path}: unknown keys {unknown}; expected some of {sorted(known)}")
         for key, value in table.items():
-            default = getattr(cls(), key)
+            default = getattr(cls(task=table.get("task", "lift_place")) if key != "task" else cls(), key)
             expected = (list, tuple) if isinstance(default, tuple) else (int, float) if isinstance(default, float) else type(default)
             if isinstance(value, bool) and not isinstance(default, bool) or not isinstance(value, expected):
                 raise ValueError(f"{path}: {key}: expected a {type(default).__name__} like {default!r}, got {value!r}")

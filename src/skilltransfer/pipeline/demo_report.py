@@ -19,9 +19,9 @@ from .segments import SEGMENTS
 
 __all__ = ["condition_rows", "write_demo_report"]
 
-LABELS = {"demonstrated_light": "object 1, demonstrated stiffness", "demonstrated": "object 2, demonstrated stiffness",
-          "generalised": "object 2, generalised stiffness", "soft": "object 2, constant soft gains",
-          "rigid": "object 2, constant rigid gains"}
+LABELS = {"demonstrated_light": "light object, demonstrated stiffness", "demonstrated": "heavy object, demonstrated stiffness",
+          "generalised": "heavy object, generalised stiffness", "soft": "heavy object, constant soft gains",
+          "rigid": "heavy object, constant rigid gains"}
 BOOK = {"demonstrated_light": "7/7 (subtask 1)", "demonstrated": "1/7 (subtask 2)",
         "generalised": "6/7 (subtask 3)", "soft": "—", "rigid": "—"}
 COLOURS = dict(zip(CONDITIONS, ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple")))
@@ -182,11 +182,11 @@ def write_demo_report(pipeline: Pipeline, results: dict[str, Any]) -> Path:
     matplotlib.use("Agg")
     state, config = pipeline.state, pipeline.config
     ev, gen = state["evaluation"], state["generalisation"]
-    report = Report("skilltransfer demo: lift-place with sEMG stiffness, learned, generalised, reproduced")
-    report.text(f"{len(state['demos'])} simulated demonstrations of the lift-place task (object 1, "
-                f"{gen['demonstrated_mass_kg']:.2f} kg from the load) with raw sEMG; seed {config.seed}. "
+    report = Report(f"skilltransfer demo: {config.task} with sEMG stiffness, learned, generalised, reproduced")
+    report.text(f"{len(state['demos'])} simulated demonstrations of the {config.task} task (the load shows "
+                f"{gen['demonstrated_mass_kg']:.2f} kg carried) with raw sEMG; seed {config.seed}. "
                 f"The new goal is {np.linalg.norm(config.goal_offset_m) * 100:.0f} cm from the demonstrated one; "
-                f"object 2 weighs {config.heavy_mass_kg:.2f} kg.")
+                f"the heavy object weighs {config.heavy_mass_kg:.2f} kg.")
     report.heading("Reproductions (new goal)")
     report.table(condition_rows(state["reproduction"]),
                  caption="success: placed within 3 cm of the mark without touching the obstacle")

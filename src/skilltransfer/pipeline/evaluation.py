@@ -6,10 +6,10 @@ The only stage that reads ``truth.npz``. It reports
   demonstration (the issue asks > 0.9), and of the indicator p̂ with the true co-contraction, with
   the mean absolute error of p̂;
 * **segmentation**: the largest error of the grasp and release moments found in the data;
-* **outcome**: the book's lift-place claims on the reproductions — object 1 to the new goal with the
-  demonstrated stiffness succeeds (subtask 1), object 2 with the demonstrated stiffness fails or
-  clears the obstacle by clearly less (subtask 2), object 2 with the generalised stiffness succeeds
-  (subtask 3); constant soft gains fail.
+* **outcome**: the book's lift-place claims on the reproductions — the light object (object 1) to the
+  new goal with the demonstrated stiffness succeeds (subtask 1), the heavy one (object 2) with the
+  demonstrated stiffness fails or clears the obstacle by clearly less (subtask 2), with the
+  generalised stiffness it succeeds (subtask 3); constant soft gains fail.
 """
 
 from __future__ import annotations
@@ -33,12 +33,12 @@ def outcome_claims(reproduction: dict[str, dict[str, Any]]) -> dict[str, bool]:
     claims: dict[str, bool] = {}
     r = reproduction
     if "demonstrated_light" in r:
-        claims["object1_new_goal_succeeds"] = bool(r["demonstrated_light"]["success"])
+        claims["light_object_new_goal_succeeds"] = bool(r["demonstrated_light"]["success"])
     if "generalised" in r:
-        claims["object2_generalised_stiffness_succeeds"] = bool(r["generalised"]["success"])
+        claims["heavy_object_generalised_stiffness_succeeds"] = bool(r["generalised"]["success"])
     if "demonstrated" in r and "generalised" in r:
         d, g = r["demonstrated"], r["generalised"]
-        claims["object2_demonstrated_stiffness_fails_or_clearly_worse"] = bool(
+        claims["heavy_object_demonstrated_stiffness_fails_or_clearly_worse"] = bool(
             not d["success"] or d["obstacle_clearance_m"] < g["obstacle_clearance_m"] - 0.002)
     if "soft" in r:
         claims["soft_gains_fail"] = not bool(r["soft"]["success"])

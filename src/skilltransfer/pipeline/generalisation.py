@@ -8,7 +8,8 @@ the grasp pause) and opens at the end of the carry.
 
 **Stiffness**: the chained indicators of the same DMPs, with
 
-* ``demonstrated_light`` / ``demonstrated``: the demonstrated terminal stiffness (object 1 / object 2);
+* ``demonstrated_light`` / ``demonstrated``: the demonstrated terminal stiffness (the light / heavy
+  object: lift-place object 1 / 2, half / full bottle);
 * ``generalised``: the carry segment's stiffness goal raised in proportion to the load,
   ``p_goal' = min(1, p_goal · m_heavy / m_demo)`` — the book's stiffness generalisation (the terminal
   indicator raised for the heavier object) with the new goal chosen by the ratio of the heavier mass
@@ -41,7 +42,7 @@ class CarryMotion:
     ----------
     t : (T,) s ; x : (T, 3) m ; p : (T,) indicator
     grasp_time, release_time : float, s
-    obj : int — which lift-place object it carries (1 or 2)
+    heavy : bool — whether it carries the task's heavy object (lift-place object 2, a full bottle)
     stiffness_goal : float — the carry segment's terminal indicator used
     """
 
@@ -50,7 +51,7 @@ class CarryMotion:
     p: np.ndarray
     grasp_time: float
     release_time: float
-    obj: int
+    heavy: bool
     stiffness_goal: float
 
     def path_of(self, t: np.ndarray) -> np.ndarray:
@@ -110,15 +111,15 @@ def generalise(skills: dict[str, Skill], demos: DemoSet, segmentation: list[Carr
     raised = float(min(1.0, demonstrated_goal * config.heavy_mass_kg / mass))
     motions = {}
     for condition in config.conditions:
-        obj = 1 if condition == "demonstrated_light" else 2
+        heavy = condition != "demonstrated_light"
         if condition == "generalised":
             tg, xg, pg, ends_g, _ = _chain(skills, offset, raised)
-            motions[condition] = CarryMotion(tg, xg, pg, ends_g[0], ends_g[1], obj, raised)
+            motions[condition] = CarryMotion(tg, xg, pg, ends_g[0], ends_g[1], heavy, raised)
             continue
         level = {"soft": 0.0, "rigid": 1.0}.get(condition)
         profile = p if level is None else np.full_like(p, level)
         goal = demonstrated_goal if level is None else level
-        motions[condition] = CarryMotion(t, x, profile, ends[0], ends[1], obj, goal)
+        motions[condition] = CarryMotion(t, x, profile, ends[0], ends[1], heavy, goal)
     numbers = {"demonstrated_mass_kg": mass, "demonstrated_stiffness_goal": demonstrated_goal,
                "generalised_stiffness_goal": raised, "heavy_mass_kg": config.heavy_mass_kg}
     return motions, numbers

@@ -1,7 +1,7 @@
 """Stage 1, ``demonstrate``: the simulated tutor's demonstrations, the sEMG calibration and the ground truth.
 
-The demonstrations come from :class:`~skilltransfer.sim.demonstrator.Demonstrator` (object 1 of the
-lift-place scene, the tutor lifting "as low as possible"); the calibration is the book's protocol (3.1)
+The demonstrations come from :class:`~skilltransfer.sim.demonstrator.Demonstrator` (the task's
+objects, :mod:`~.tasks`: object 1 of the lift-place scene, the tutor lifting "as low as possible"); the calibration is the book's protocol (3.1)
 — pushes along ±X, ±Y, ±Z at 5, 10 and 15 N — plus two trials that normalise the stiffness estimate: a
 relaxed one and one at full co-contraction (as sEMG is normalised by a maximum voluntary contraction).
 The ground truth is written beside them for the evaluation stage only; no other stage reads it.
@@ -9,7 +9,7 @@ The ground truth is written beside them for the evaluation stage only; no other 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +17,7 @@ import numpy as np
 from ..data import DemoSet
 from ..sim.demonstrator import ENDPOINT_SPAN, Demonstrator, GroundTruth
 from .config import PipelineConfig
+from .tasks import TASKS
 
 __all__ = ["Calibration", "TRUTH_FIELDS", "load_truth", "record", "save_truth"]
 
@@ -66,10 +67,16 @@ class Calibration:
 
 
 def record(config: PipelineConfig) -> tuple[DemoSet, Calibration, list[GroundTruth]]:
-    """Demonstrate ``config.n_demonstrations`` lift-places of object 1 and calibrate the tutor's sEMG."""
+    """Demonstrate ``config.n_demonstrations`` carries (the task's objects, :mod:`~.tasks`) and calibrate
+    the tutor's sEMG."""
     tutor = Demonstrator(config.task, variability=config.variability, clearance=config.clearance_m,
                          random_state=config.seed)
-    demos, truths = tutor.demonstrate(config.n_demonstrations, obj=1)
+    recorded, truths = [], []
+    for options in TASKS[config.task].demonstration_options(config.n_demonstrations):
+        one, truth = tutor.demonstrate(1, **options)
+        recorded.append(replace(one[0], name=f"demo{len(recorded)}"))
+        truths += truth
+    demos = DemoSet(recorded, meta=one.meta)
     subject = tutor.subject
     pushes = subject.calibration_trials(repeats=config.calibration_repeats, duration_s=config.calibration_s)
     n = pushes[0][2].emg.n_samples

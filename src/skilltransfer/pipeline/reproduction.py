@@ -1,7 +1,7 @@
 """Stage 7, ``reproduce``: every condition's carry performed on the simulated Baxter in MuJoCo.
 
-Each :class:`~.generalisation.CarryMotion` runs in a fresh lift-place scene (object 1 or 2, the goal
-mark moved by ``goal_offset_m``) on the follower under variable joint impedance — the reference
+Each :class:`~.generalisation.CarryMotion` runs in a fresh scene of the task (its light or heavy
+object, :mod:`~.tasks`; the goal mark moved by ``goal_offset_m``) on the follower under variable joint impedance — the reference
 path by inverse kinematics pointing down, ``K(t) = K_min + (K_max − K_min) p(t)`` per joint, damping
 2√K, gravity compensation of the arm only (the object's weight is the load the stiffness must bear) —
 by the same :class:`~skilltransfer.sim.demonstrator_performance.Performance` that performed the
@@ -19,6 +19,7 @@ from ..sim.demonstrator_performance import HOLD, Performance
 from ..sim.scenes import make
 from .config import PipelineConfig
 from .generalisation import CarryMotion
+from .tasks import TASKS
 
 __all__ = ["RATE_HZ", "Trace", "reproduce_all", "reproduce_motion"]
 
@@ -37,9 +38,9 @@ def reproduce_motion(motion: CarryMotion, config: PipelineConfig) -> tuple[dict[
     touched), ``goal_distance_m``, ``obstacle_clearance_m`` (negative: went into it),
     ``obstacle_contacts``, ``tracking_rms_m`` and ``tracking_max_m`` (measured tool tip − reference
     while the motion runs), ``peak_flange_force_N`` (largest load on the flange: the object's weight,
-    its inertia and any impact), ``stiffness_goal``, ``stiffness_clipped_fraction``, ``object``.
+    its inertia and any impact), ``stiffness_goal``, ``stiffness_clipped_fraction``, ``heavy``, ``mass_kg``.
     """
-    scene = make(config.task, robot="baxter", obj=motion.obj, goal_offset=config.goal_offset_m)
+    scene = make(config.task, robot="baxter", **TASKS[config.task].reproduction_options(motion.heavy, config.goal_offset_m))
     run = Performance(scene, motion.path_of, motion.p_of, motion.grasp_time, motion.release_time,
                       float(motion.t[-1] + HOLD), RATE_HZ)
     rollout = run.perform()
@@ -51,8 +52,10 @@ def reproduce_motion(motion: CarryMotion, config: PipelineConfig) -> tuple[dict[
     inside = t <= motion.t[-1]
     error = np.linalg.norm(x - reference, axis=1)[inside]
     load = run.load[:m]
-    metrics = {"object": motion.obj, "success": bool(rollout.success and run.grasped),
-               "goal_distance_m": float(rollout.metrics["goal_distance_m"]),
+    scene_metrics = rollout.metrics
+    goal_distance = scene_metrics.get("goal_distance_m", scene_metrics.get("placement_error_m"))
+    metrics = {"heavy": motion.heavy, "mass_kg": float(scene.mass), "success": bool(rollout.success and run.grasped),
+               "goal_distance_m": float(goal_distance),
                "obstacle_clearance_m": float(rollout.metrics["obstacle_clearance_m"]),
                "obstacle_contacts": int(rollout.metrics["obstacle_contacts"]),
                "tracking_rms_m": float(np.sqrt(np.mean(error**2))), "tracking_max_m": float(error.max()),

@@ -131,7 +131,7 @@ class Pipeline:
         arrays = {}
         for condition, m in motions.items():
             arrays.update({f"{condition}/t": m.t, f"{condition}/x": m.x, f"{condition}/p": m.p,
-                           f"{condition}/events": np.array([m.grasp_time, m.release_time, m.obj, m.stiffness_goal])})
+                           f"{condition}/events": np.array([m.grasp_time, m.release_time, float(m.heavy), m.stiffness_goal])})
         np.savez_compressed(self.out / "motions.npz", **arrays)
         write_json(self.out / "generalisation.json", numbers)
         self.state.update(motions=motions, generalisation=numbers)
@@ -204,7 +204,7 @@ def _load_motions(path: Path) -> dict[str, CarryMotion]:
         conditions = sorted({key.split("/", 1)[0] for key in f.files}, key=lambda c: f.files.index(f"{c}/t"))
         motions = {}
         for c in conditions:
-            grasp, release, obj, goal = f[f"{c}/events"]
-            motions[c] = CarryMotion(f[f"{c}/t"], f[f"{c}/x"], f[f"{c}/p"], float(grasp), float(release), int(obj),
+            grasp, release, heavy, goal = f[f"{c}/events"]
+            motions[c] = CarryMotion(f[f"{c}/t"], f[f"{c}/x"], f[f"{c}/p"], float(grasp), float(release), bool(heavy),
                                      float(goal))
     return motions

@@ -3,9 +3,10 @@
 The cuts come from what the robot records, by the difference method (4.1)–(4.3) applied to the load
 on the flange instead of the pen height: with ``L(t) = ‖F(t)‖`` and ``L' ≈ ΔL/Δt`` (4.1), the gaping
 factor ``ξ = sign(L' − θ)`` (4.2)–(4.3) is +1 while the load comes on faster than θ N/s — the lift-off
-— and ``sign(−L' − θ)`` is +1 while it goes off — the set-down. Runs shorter than
-:data:`MIN_RUN` intervals are ignored (the grasp weld's one-sample jolt), and so are falls to less than
-:data:`HELD_FRACTION` of the median held load (the gripper opening on the supported object). The gripper acts during the pauses around these events, which the hand's
+— and ``sign(−L' − θ)`` is +1 while it goes off — the set-down. θ scales with the object: it is
+``theta`` (default 2) times the median load while holding, per second. Runs shorter than
+:data:`MIN_RUN` intervals are ignored (the grasp weld's one-sample jolt), and so is the fall with which the gripper lets go (the load never comes back above :data:`HELD` of
+its peak after it): a set-down ends while the gripper still holds the object. The gripper acts during the pauses around these events, which the hand's
 speed shows (below ``still_speed``): the **grasp** is the middle of the last pause that begins before
 the lift-off (up to the lift-off; where the tutor closed the gripper), the **release** the end of the
 first pause that ends after the set-down (where it opened). Segments: ``reach`` [0, grasp], ``carry`` [grasp, release],
@@ -27,9 +28,8 @@ __all__ = ["MIN_RUN", "SEGMENTS", "CarrySegmentation", "piece", "segment_carry",
 
 MIN_RUN = 2
 """Intervals of ξ = 1 a lift-off or set-down needs (2 at 100 Hz: 20 ms)."""
-HELD_FRACTION = 0.25
-"""A set-down leaves the gripper holding more than this fraction of the median load while holding; a
-fall to less is the gripper opening."""
+HELD = 0.05
+"""The gripper holds something while the load exceeds this fraction of its peak."""
 SEGMENTS = ("reach", "carry", "retreat")
 
 
@@ -65,8 +65,11 @@ def _long_runs(mask: np.ndarray, minimum: int) -> list[tuple[int, int]]:
     return [r for r in true_runs(mask) if r[1] - r[0] + 1 >= minimum]
 
 
-def segment_carry(demo: Demonstration, theta: float = 20.0, still_speed: float = 0.01) -> CarrySegmentation:
+def segment_carry(demo: Demonstration, theta: float = 2.0, still_speed: float = 0.01) -> CarrySegmentation:
     """Grasp and release of one carry demonstration (module docstring); needs ``force`` and ``x``.
+
+    ``theta`` is in held loads per second: the difference method's θ (N/s) is ``theta`` times the
+    median load while holding, so a 2 N bottle and an 8 N cube are cut alike.
 
     Raises
     ------
@@ -78,14 +81,15 @@ def segment_carry(demo: Demonstration, theta: float = 20.0, still_speed: float =
         raise ValueError(f"demos: {demo.name!r} needs force and x to be segmented at its grasp and release")
     load = np.linalg.norm(demo.force, axis=1)
     slope = difference_quotient(load, demo.t)
-    rises = _long_runs(gaping_factor(slope, theta) == 1, MIN_RUN)
-    held = load > 0.05 * load.max()
-    carried = float(np.median(load[held])) if held.any() else 0.0
-    falls = [r for r in _long_runs(gaping_factor(-slope, theta) == 1, MIN_RUN)
-             if load[r[1] + 1] > HELD_FRACTION * carried]
+    held = np.flatnonzero(load > HELD * load.max())
+    carried = float(np.median(load[held])) if held.size else 0.0
+    rate = theta * carried
+    rises = _long_runs(gaping_factor(slope, rate) == 1, MIN_RUN) if carried > 0 else []
+    falls = [r for r in _long_runs(gaping_factor(-slope, rate) == 1, MIN_RUN) if r[1] + 1 < held[-1]] if carried > 0 else []
     if not rises or not falls or falls[-1][1] < rises[0][0]:
         raise ValueError(f"demos: {demo.name!r}: the flange load never comes on and goes off faster than "
-                         f"theta={theta} N/s (peak {load.max():.2f} N); no object was lifted and set down")
+                         f"theta={theta} held loads per second ({rate:.2f} N/s; peak {load.max():.2f} N); no object "
+                         f"was lifted and set down")
     lift, set_down = rises[0][0], falls[-1][1] + 1
     speed = np.linalg.norm(demo.xd if demo.xd is not None else np.gradient(demo.x, demo.t, axis=0), axis=1)
     pauses = _long_runs(speed < still_speed, 2)
