@@ -25,6 +25,8 @@ EXPERIMENTS: dict[str, str] = {
     "writing": "writing",
     "hrh_writing": "hrh_writing",
     "plugging": "plugging",
+    "pushing_boards": "pushing_boards",
+    "cutting": "cutting",
     "push_pull_admittance": "push_pull_admittance",
     "nn_payload": "nn_payload",
     "button_pressing": "button_pressing",

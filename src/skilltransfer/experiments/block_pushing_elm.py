@@ -41,7 +41,7 @@ from ..control import JointImpedance
 from ..control.protocol import Reference
 from ..data import Demonstration, DemoSet
 from ..networks import ELM
-from ..robots import damped_pinv
+from ..robots import position_ik_on_joints
 from ..sim import Rollout, Simulation
 from ..sim import run as simulate
 from ..sim.profiles import piecewise_minimum_jerk
@@ -77,18 +77,6 @@ LEVEL_FRACTION = 0.25
 """'Levels off from 200': the gain from 200 to 300 nodes is below this fraction of the gain from 50 to 200."""
 
 
-def _joint_ik(arm: Any, target: np.ndarray, q: np.ndarray, joints: list[int]) -> np.ndarray:
-    """Position-only damped least squares (5.16) on ``joints`` only, from ``q``; the others stay put."""
-    q = q.copy()
-    for _ in range(200):
-        pose, J = arm.fk_jacobian(q)
-        error = target - pose[:3, 3]
-        if np.linalg.norm(error) < 1e-7:
-            return q
-        q[joints] += np.clip(damped_pinv(J[:3, joints], 1e-4) @ error, -0.1, 0.1)
-    raise RuntimeError(f"the push path is out of reach of S0, S1, E1: {np.linalg.norm(error):.3g} m from {target}")
-
-
 def nominal_waypoints(scene: Any) -> np.ndarray:
     """(5, 7) joint waypoints of the nominal push: start, down, swept, lifted, start."""
     arm = scene.arms[scene.primary]
@@ -96,7 +84,7 @@ def nominal_waypoints(scene: Any) -> np.ndarray:
     swept = low + [0.0, SWEEP_M, 0.0]
     points = [scene.start_q]
     for target in (low, swept, swept + [0.0, 0.0, LIFT_M]):
-        points.append(_joint_ik(arm, target, points[-1], JOINT_INDEX))
+        points.append(position_ik_on_joints(arm, target, points[-1], JOINT_INDEX))
     points.append(scene.start_q)
     return np.array(points)
 

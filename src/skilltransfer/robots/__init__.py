@@ -5,10 +5,10 @@ least-squares IK (5.16), the mass matrix and bias/gravity torques (7.22), all co
 model's own MuJoCo data and never the simulator's.
 """
 
-from .ik import IKResult, damped_pinv, pose_error, rotation_vector, solve_ik
+from .ik import IKResult, damped_pinv, pose_error, position_ik_on_joints, rotation_vector, solve_ik
 from .model import RobotModel
 from .registry import BUILTIN, load, model_file, names
 from .tools import TOOLS, Tool
 
 __all__ = ["BUILTIN", "IKResult", "RobotModel", "TOOLS", "Tool", "damped_pinv", "load", "model_file",
-           "names", "pose_error", "rotation_vector", "solve_ik"]
+           "names", "pose_error", "position_ik_on_joints", "rotation_vector", "solve_ik"]

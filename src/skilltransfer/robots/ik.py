@@ -22,7 +22,7 @@ from ..validation import float_array, positive_finite, positive_int, rotation_ma
 if TYPE_CHECKING:
     from .model import RobotModel
 
-__all__ = ["IKResult", "damped_pinv", "pose_error", "rotation_vector", "solve_ik", "track"]
+__all__ = ["IKResult", "damped_pinv", "pose_error", "position_ik_on_joints", "rotation_vector", "solve_ik", "track"]
 
 
 @dataclass(frozen=True)
@@ -55,6 +55,24 @@ def damped_pinv(J: np.ndarray, damping: float = 1e-3) -> np.ndarray:
     JJt = J @ J.T
     JJt.flat[:: JJt.shape[0] + 1] += damping
     return np.linalg.solve(JJt, J).T
+
+
+def position_ik_on_joints(arm: Any, target: Any, q: Any, joints: list[int], iterations: int = 200,
+                          tolerance: float = 1e-7) -> np.ndarray:
+    """Position-only damped least squares (5.16) moving ``joints`` only, from ``q`` (n,) rad; the others stay put.
+
+    ``target`` (3,) m in the base frame. Returns the joint vector (n,) within ``tolerance`` m of it;
+    raises RuntimeError (naming the miss) when ``iterations`` steps (each clipped to 0.1 rad) do not get there.
+    """
+    q = np.array(q, dtype=float)
+    target = np.asarray(target, dtype=float)
+    for _ in range(iterations):
+        pose, J = arm.fk_jacobian(q)
+        error = target - pose[:3, 3]
+        if np.linalg.norm(error) < tolerance:
+            return q
+        q[joints] += np.clip(damped_pinv(J[:3, joints], 1e-4) @ error, -0.1, 0.1)
+    raise RuntimeError(f"the target {target} is out of reach of joints {list(joints)}: {np.linalg.norm(error):.3g} m away")
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
