@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -9,9 +11,22 @@ import typer
 from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from .cli import _cell, _console, _user_errors, app
+from .cli import _cell, _console, _fail, _user_errors, app
 from .pipeline import STAGES, Pipeline, PipelineConfig
 from .pipeline.runner import CONFIG_FILE
+
+
+@contextmanager
+def _task_errors() -> Iterator[None]:
+    """A task that cannot be performed as configured (out of reach, every demonstration draw failing) is a user error."""
+    from .sim.demonstrator import DemonstrationFailed
+    from .sim.demonstrator_performance import Unreachable
+
+    try:
+        yield
+    except (Unreachable, DemonstrationFailed) as error:
+        _fail(str(error))
+
 
 CONSOLE_COLUMNS = {"condition": "condition", "book": "book", "stiffness goal": "p goal", "success": "success",
                    "clearance mm": "clearance mm", "goal distance mm": "to goal mm", "tracking RMS mm": "track mm",
@@ -24,7 +39,7 @@ def demo(
     quick: Annotated[bool, typer.Option("--quick", help="The small setting for CI: 3 demonstrations, fewer basis functions.")] = False,
     seed: Annotated[Optional[int], typer.Option("--seed", min=0, help="Seeds the demonstrator and every random choice [default: 0, or the --config file's].")] = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="Run directory: every stage's output and report/.")] = Path("skilltransfer-demo"),
-    config: Annotated[Optional[Path], typer.Option("--config", help="A TOML file of PipelineConfig fields (overrides --quick's defaults).")] = None,
+    config: Annotated[Optional[Path], typer.Option("--config", help="A TOML file of PipelineConfig fields, over the defaults (or --quick's); e.g. task = \"water_lifting\".")] = None,
     start: Annotated[str, typer.Option("--from", help=f"Redo the stages from this one on, reading the earlier ones from --out: {', '.join(STAGES)}.")] = "demonstrate",
 ) -> None:
     """Learn the lift-place skill from simulated sEMG demonstrations, generalise it, reproduce it in MuJoCo.
@@ -43,9 +58,9 @@ def demo(
 
         skilltransfer demo --out run3 --from learn      # new DMP settings, same demonstrations
     """
-    with _user_errors():
+    with _user_errors(), _task_errors():
         if config is not None:
-            chosen = PipelineConfig.from_toml(config)
+            chosen = PipelineConfig.from_toml(config, base=PipelineConfig.quick() if quick else None)
         elif start != "demonstrate" and (out / CONFIG_FILE).is_file():
             chosen = PipelineConfig.from_toml(out / CONFIG_FILE)  # the run's own settings for the stages kept
         else:

@@ -23,7 +23,7 @@ def run(tmp_path_factory):
 def test_the_semg_stiffness_follows_the_ground_truth(run):
     _, results = run
     ev = results["evaluation"]
-    # Measured 0.975-0.983 per axis and demonstration (quick, seed 0); the issue asks > 0.9.
+    # Measured 0.971-0.978 per axis and demonstration (quick, seed 0); the issue asks > 0.9.
     assert ev["stiffness_r_min"] > 0.95
     assert min(ev["indicator_r"]) > 0.95 and ev["indicator_mean_abs_error"] < 0.05
 
@@ -61,15 +61,50 @@ def test_every_stage_saved_its_result_and_the_run_resumes_identically(run, tmp_p
     assert json.loads((pipeline.out / "reproduction.json").read_text())["generalised"]["success"] is True
 
 
-def test_starting_late_without_the_earlier_outputs_names_what_is_missing(tmp_path):
-    with pytest.raises(FileNotFoundError, match="demos.h5"):
+def test_starting_late_without_an_earlier_run_is_refused(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no config.toml of an earlier run"):
         Pipeline(PipelineConfig.quick(), tmp_path / "empty").run(start="learn")
+
+
+def test_kept_stages_must_have_been_made_with_the_same_settings(run):
+    pipeline, _ = run
+    before = (pipeline.out / "config.toml").read_text()
+    with pytest.raises(ValueError, match="kept stage 'demonstrate' was made with other settings \\(seed 0 -> 7\\)"):
+        Pipeline(pipeline.config.replace(seed=7), pipeline.out).run(start="evaluate")
+    with pytest.raises(ValueError, match="kept stage 'learn'.*n_basis_motion 50 -> 20"):
+        Pipeline(pipeline.config.replace(n_basis_motion=20), pipeline.out).run(start="reproduce")
+    assert (pipeline.out / "config.toml").read_text() == before  # a refused run changes nothing
+
+
+def test_a_changed_later_setting_redoes_those_stages_with_the_heavier_mass_simulated(run, tmp_path):
+    import shutil
+
+    pipeline, results = run
+    copy = tmp_path / "copy"
+    shutil.copytree(pipeline.out, copy)
+    (copy / "evaluation.json").write_text("{}")  # a stale later output must not survive
+    heavier = pipeline.config.replace(heavy_mass_kg=1.2, conditions=("generalised",))
+    again = Pipeline(heavier, copy).run(start="generalise")
+    m = again["reproduction"]["generalised"]
+    assert m["mass_kg"] == pytest.approx(1.2)  # the scene carries the mass the generalisation was told
+    assert again["generalisation"]["generalised_stiffness_goal"] == pytest.approx(
+        min(1.0, results["generalisation"]["demonstrated_stiffness_goal"] * 1.2 / results["generalisation"]["demonstrated_mass_kg"]))
+    assert json.loads((copy / "evaluation.json").read_text())["claims"] == {"heavy_object_generalised_stiffness_succeeds": True}
+    assert not (copy / "report").exists()
 
 
 def test_a_foreign_directory_is_not_used_as_a_run_directory(tmp_path):
     (tmp_path / "thesis.tex").write_text("mine")
     with pytest.raises(FileExistsError, match="not a pipeline run directory"):
         Pipeline(PipelineConfig.quick(), tmp_path)
+
+
+def test_a_new_task_brings_its_own_defaults_and_the_bottle_bounds_its_mass():
+    assert PipelineConfig().replace(task="water_lifting").clearance_m == 0.05
+    assert PipelineConfig(clearance_m=0.03).replace(task="water_lifting").clearance_m == 0.03
+    assert PipelineConfig(task="water_lifting").heavy_mass_kg == pytest.approx(0.55)
+    with pytest.raises(ValueError, match="heavy_mass_kg: a water bottle"):
+        PipelineConfig(task="water_lifting", heavy_mass_kg=1.4)
 
 
 def test_config_round_trips_through_toml_and_refuses_bad_keys(tmp_path):
@@ -86,7 +121,10 @@ def test_config_round_trips_through_toml_and_refuses_bad_keys(tmp_path):
 
 @pytest.mark.parametrize("field, value, match", [
     ("alignment", "soft-dtw", "alignment"), ("goal_offset_m", (0.0, 0.0, 0.05), "goal_offset_m"),
-    ("conditions", ("lucky",), "conditions"), ("n_demonstrations", 1, "n_demonstrations"), ("seed", -1, "seed")])
+    ("goal_offset_m", (float("nan"), 0.0, 0.0), "goal_offset_m"), ("goal_offset_m", (0.5, 0.0, 0.0), "at most 0.2 m"),
+    ("goal_offset_m", ("a", 0, 0), "goal_offset_m"), ("conditions", ("soft", "soft"), "each condition once"),
+    ("variability", 5.0, "variability"), ("conditions", ("lucky",), "conditions"),
+    ("n_demonstrations", 1, "n_demonstrations"), ("seed", -1, "seed")])
 def test_bad_settings_are_named(field, value, match):
     with pytest.raises(ValueError, match=match):
         PipelineConfig(**{field: value})
@@ -123,6 +161,23 @@ def test_demo_command_writes_a_report_that_renders(tmp_path):
     assert page["results"]["reproduction"]["generalised"]["success"] is True
     again = CliRunner().invoke(app, ["demo", "--out", str(out), "--from", "evaluate"], env={"COLUMNS": "200"})
     assert again.exit_code == 0, again.output
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--from", "dance"], "start: expected one of"),
+    (["--config", "missing.toml"], "missing.toml"),
+])
+def test_demo_command_names_bad_options(args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(app, ["demo", "--quick", "--out", str(tmp_path / "run"), *args])
+    assert result.exit_code == 2 and message in result.output
+
+
+def test_demo_command_refuses_an_out_that_is_a_file(tmp_path):
+    (tmp_path / "report.pdf").write_text("mine")
+    result = CliRunner().invoke(app, ["demo", "--quick", "--out", str(tmp_path / "report.pdf")])
+    assert result.exit_code == 2 and "not a pipeline run directory" in result.output
+    assert (tmp_path / "report.pdf").read_text() == "mine"
 
 
 def test_demo_command_refuses_a_foreign_out_directory(tmp_path):

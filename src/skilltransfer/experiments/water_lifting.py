@@ -51,7 +51,8 @@ def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
     trace, motion = state["traces"]["generalised"], state["motions"]["generalised"]
     load = np.linalg.norm(trace["load"], axis=1)
     weight = full["mass_kg"] * GRAVITY
-    before_lift = trace["t"] <= motion.grasp_time + 0.2  # reach and grasp, before the bottle leaves the table
+    # gripper closed on the bottle, which still stands on the table (the lift starts ~0.25 s after the grasp)
+    before_lift = (trace["t"] >= motion.grasp_time) & (trace["t"] <= motion.grasp_time + 0.2)
     carrying = (trace["t"] > motion.grasp_time + 1.0) & (trace["t"] < motion.release_time - 1.5)
     reach = motion.t <= motion.grasp_time
     demonstrated = state["motions"]["demonstrated"]

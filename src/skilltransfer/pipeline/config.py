@@ -8,6 +8,7 @@ field names below (unknown keys and wrong types are refused, naming the key).
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
@@ -20,6 +21,10 @@ from .tasks import TASKS
 __all__ = ["ALIGNMENTS", "CONDITIONS", "SEGMENTATIONS", "PipelineConfig", "is_config_file"]
 
 HEADER = "# skilltransfer pipeline configuration (skilltransfer.pipeline.PipelineConfig)"
+MAX_GOAL_OFFSET = 0.2
+"""The new goal mark may lie at most this far from the demonstrated one, m."""
+TASK_DEFAULTS = ("clearance_m", "heavy_mass_kg")
+"""Fields whose default depends on the task."""
 
 SEGMENTATIONS = ("difference",)
 ALIGNMENTS = ("dtw", "gtw")
@@ -67,8 +72,8 @@ class PipelineConfig:
     goal_offset_m : (3,) m
         Where the new goal mark is, relative to the demonstrated one (book: 5 cm away).
     heavy_mass_kg : float or None
-        The heavier object's mass; default the task's (lift-place object 2: 1.40 kg; a full bottle:
-        0.55 kg). Its stiffness goal is raised by the ratio of this to the mass the demonstrations' load
+        The heavier object's mass, simulated and told to the generalisation; default the task's
+        (lift-place object 2: 1.40 kg; a full bottle: 0.55 kg). Its stiffness goal is raised by the ratio of this to the mass the demonstrations' load
         shows (:mod:`~skilltransfer.pipeline.generalisation`).
     conditions : tuple of str
         The reproductions to run (:data:`CONDITIONS`).
@@ -101,7 +106,8 @@ class PipelineConfig:
         if self.heavy_mass_kg is None:
             object.__setattr__(self, "heavy_mass_kg", setup.heavy_mass_kg)
         positive_int(self.n_demonstrations, "n_demonstrations", 2)
-        nonnegative(self.variability, "variability")
+        if nonnegative(self.variability, "variability") > 2.0:
+            raise ValueError(f"variability: expected 0 to 2 (1 = nominal human variability), got {self.variability!r}")
         positive_finite(self.clearance_m, "clearance_m")
         positive_int(self.calibration_repeats, "calibration_repeats")
         if positive_finite(self.calibration_s, "calibration_s") < 1.0:
@@ -113,16 +119,22 @@ class PipelineConfig:
         positive_int(self.n_basis_motion, "n_basis_motion", 2)
         positive_int(self.n_basis_stiffness, "n_basis_stiffness", 2)
         positive_finite(self.K, "K")
-        offset = tuple(float(v) for v in self.goal_offset_m)
-        if len(offset) != 3 or offset[2] != 0.0:
-            raise ValueError(f"goal_offset_m: expected (dx, dy, 0) m (the goal mark lies on the table), got {self.goal_offset_m!r}")
+        try:
+            offset = tuple(float(v) for v in self.goal_offset_m)
+        except (TypeError, ValueError):
+            offset = ()
+        if len(offset) != 3 or offset[2] != 0.0 or not all(map(math.isfinite, offset)) or math.hypot(*offset) > MAX_GOAL_OFFSET:
+            raise ValueError(f"goal_offset_m: expected (dx, dy, 0) m, finite and at most {MAX_GOAL_OFFSET} m from the "
+                             f"demonstrated mark (it lies on the table, within reach), got {self.goal_offset_m!r}")
         object.__setattr__(self, "goal_offset_m", offset)
-        positive_finite(self.heavy_mass_kg, "heavy_mass_kg")
+        setup.check_heavy_mass(positive_finite(self.heavy_mass_kg, "heavy_mass_kg"))
         conditions = tuple(self.conditions)
         if not conditions:
             raise ValueError(f"conditions: expected some of {list(CONDITIONS)}, got none")
         for name in conditions:
             choice(name, "conditions", CONDITIONS)
+        if len(set(conditions)) != len(conditions):
+            raise ValueError(f"conditions: expected each condition once, got {list(conditions)}")
         object.__setattr__(self, "conditions", conditions)
 
     @classmethod
@@ -133,12 +145,22 @@ class PipelineConfig:
         return cls(**{**settings, **overrides})
 
     def replace(self, **changes: Any) -> PipelineConfig:
-        """A copy with ``changes`` (validated)."""
+        """A copy with ``changes`` (validated). A new ``task`` brings its own defaults for ``clearance_m``
+        and ``heavy_mass_kg`` where these are the old task's defaults and not changed too."""
+        if changes.get("task", self.task) != self.task:
+            old = TASKS[self.task]
+            for key in TASK_DEFAULTS:
+                if key not in changes and getattr(self, key) == getattr(old, key):
+                    changes[key] = None
         return replace(self, **changes)
 
+    def differences(self, other: PipelineConfig, keys: tuple[str, ...]) -> dict[str, tuple[Any, Any]]:
+        """``{key: (self's, other's)}`` for the ``keys`` whose values differ."""
+        return {k: (getattr(self, k), getattr(other, k)) for k in keys if getattr(self, k) != getattr(other, k)}
+
     @classmethod
-    def from_toml(cls, path: str | Path) -> PipelineConfig:
-        """Read a configuration; keys are the field names, missing ones take their defaults."""
+    def from_toml(cls, path: str | Path, base: PipelineConfig | None = None) -> PipelineConfig:
+        """Read a configuration; keys are the field names, missing ones are ``base``'s (default: the defaults)."""
         path = Path(path)
         try:
             table = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -155,7 +177,10 @@ class PipelineConfig:
                 raise ValueError(f"{path}: {key}: expected a {type(default).__name__} like {default!r}, got {value!r}")
             if isinstance(default, tuple):
                 table[key] = tuple(value)
-        return cls(**table)
+        try:
+            return (cls() if base is None else base).replace(**table)
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"{path}: {error}") from None
 
     def to_toml(self) -> str:
         """The configuration as TOML text (every field)."""

@@ -64,4 +64,4 @@ def evaluate(state: dict[str, Any], config: PipelineConfig) -> dict[str, Any]:
     return {"stiffness_r_per_axis": rho, "stiffness_r_min": float(np.min(rho)), "stiffness_r_mean": float(np.mean(rho)),
             "indicator_r": rho_p, "indicator_mean_abs_error": float(np.mean(error_p)),
             "grasp_error_max_s": float(max(grasp_error)), "release_error_max_s": float(max(release_error)),
-            "claims": claims, "agrees": bool(all(claims.values()))}
+            "claims": claims, "agrees": bool(claims) and all(claims.values())}

@@ -14,7 +14,10 @@ the grasp pause) and opens at the end of the carry.
   ``p_goal' = min(1, p_goal · m_heavy / m_demo)`` — the book's stiffness generalisation (the terminal
   indicator raised for the heavier object) with the new goal chosen by the ratio of the heavier mass
   to the mass the demonstrations carried, ``m_demo`` read from their flange load (median ‖F‖ / g over the
-  middle half of each carry, between lift-off and set-down). The retreat starts from the raised value;
+  middle half of each carry, between lift-off and set-down). The DMP's amplitude scaling (4.12)
+  raises the whole carry profile about its start, its wiggles too, so the raised profile may pass 1;
+  it is clipped at 1 (the robot's rigid gains) and ``generalised_clipped_fraction`` says how much of it.
+  The retreat starts where the carry ends;
 * ``soft`` / ``rigid``: the constant indicator 0 / 1 (the robot's K_min / K_max gains).
 """
 
@@ -94,9 +97,8 @@ def _chain(skills: dict[str, Skill], offset: np.ndarray, stiffness_goal: float |
         ends.append(clock)
         start, p_start = traj.x[-1], traj.stiffness[-1]
         if name == "carry":
-            # The DMP's goal g, not its last sample: a piece may end while the indicator already relaxes
-            # (the zero-phase envelope anticipates the release by a few tens of ms), and a DMP rolled out
-            # to exactly τ then still moves towards g.
+            # The DMP's goal g, not its last sample: a piece may end while the indicator already relaxes,
+            # and a DMP rolled out to exactly τ then still moves towards g.
             carry_goal = float(traj.meta["stiffness_goal"][0])
     return np.concatenate(times), np.vstack(xs), np.concatenate(ps), ends, carry_goal
 
@@ -104,7 +106,8 @@ def _chain(skills: dict[str, Skill], offset: np.ndarray, stiffness_goal: float |
 def generalise(skills: dict[str, Skill], demos: DemoSet, segmentation: list[CarrySegmentation],
                config: PipelineConfig) -> tuple[dict[str, CarryMotion], dict[str, float]]:
     """``{condition: CarryMotion}`` for ``config.conditions`` and the generalisation's numbers
-    (``demonstrated_mass_kg``, ``demonstrated_stiffness_goal``, ``generalised_stiffness_goal``)."""
+    (``demonstrated_mass_kg``, ``demonstrated_stiffness_goal``, ``generalised_stiffness_goal``,
+    ``heavy_mass_kg`` and, with the generalised condition, ``generalised_clipped_fraction``)."""
     offset = np.asarray(config.goal_offset_m, dtype=float)
     mass = demonstrated_mass(demos, segmentation)
     t, x, p, ends, demonstrated_goal = _chain(skills, offset, None)
@@ -114,7 +117,8 @@ def generalise(skills: dict[str, Skill], demos: DemoSet, segmentation: list[Carr
         heavy = condition != "demonstrated_light"
         if condition == "generalised":
             tg, xg, pg, ends_g, _ = _chain(skills, offset, raised)
-            motions[condition] = CarryMotion(tg, xg, pg, ends_g[0], ends_g[1], heavy, raised)
+            clipped = float(np.mean(pg > 1.0))
+            motions[condition] = CarryMotion(tg, xg, np.minimum(pg, 1.0), ends_g[0], ends_g[1], heavy, raised)
             continue
         level = {"soft": 0.0, "rigid": 1.0}.get(condition)
         profile = p if level is None else np.full_like(p, level)
@@ -122,4 +126,6 @@ def generalise(skills: dict[str, Skill], demos: DemoSet, segmentation: list[Carr
         motions[condition] = CarryMotion(t, x, profile, ends[0], ends[1], heavy, goal)
     numbers = {"demonstrated_mass_kg": mass, "demonstrated_stiffness_goal": demonstrated_goal,
                "generalised_stiffness_goal": raised, "heavy_mass_kg": config.heavy_mass_kg}
+    if "generalised" in motions:
+        numbers["generalised_clipped_fraction"] = clipped
     return motions, numbers

@@ -40,7 +40,8 @@ def reproduce_motion(motion: CarryMotion, config: PipelineConfig) -> tuple[dict[
     while the motion runs), ``peak_flange_force_N`` (largest load on the flange: the object's weight,
     its inertia and any impact), ``stiffness_goal``, ``stiffness_clipped_fraction``, ``heavy``, ``mass_kg``.
     """
-    scene = make(config.task, robot="baxter", **TASKS[config.task].reproduction_options(motion.heavy, config.goal_offset_m))
+    scene = make(config.task, robot="baxter", **TASKS[config.task].reproduction_options(motion.heavy, config.goal_offset_m,
+                                                                              config.heavy_mass_kg))
     run = Performance(scene, motion.path_of, motion.p_of, motion.grasp_time, motion.release_time,
                       float(motion.t[-1] + HOLD), RATE_HZ)
     rollout = run.perform()

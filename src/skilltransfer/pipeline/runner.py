@@ -18,6 +18,7 @@ stages saved and redoes the rest, so a changed DMP setting costs no new demonstr
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -42,6 +43,19 @@ __all__ = ["STAGES", "Pipeline"]
 
 STAGES = ("demonstrate", "stiffness", "segment", "learn", "generalise", "reproduce", "evaluate")
 CONFIG_FILE = "config.toml"
+REPORT_DIR = "report"
+STAGE_FILES = {"demonstrate": ("demos.h5", "calibration.npz", "truth.npz"), "stiffness": ("stiffness.npz",),
+               "segment": ("segments.json",),
+               "learn": tuple(f"{kind}_{name}.{ext}" for name in SEGMENTS for kind, ext in (("aligned", "h5"), ("skill", "npz"))),
+               "generalise": ("motions.npz", "generalisation.json"), "reproduce": ("reproduction.json", "traces.npz"),
+               "evaluate": ("evaluation.json",)}
+"""What each stage writes into the run directory."""
+STAGE_SETTINGS = {"demonstrate": ("task", "seed", "n_demonstrations", "variability", "clearance_m", "calibration_repeats",
+                                  "calibration_s"),
+                  "stiffness": (), "segment": ("segmentation", "load_rate_threshold", "still_speed"),
+                  "learn": ("alignment", "n_basis_motion", "n_basis_stiffness", "K"),
+                  "generalise": ("goal_offset_m", "heavy_mass_kg", "conditions"), "reproduce": (), "evaluate": ()}
+"""The configuration fields each stage's result depends on (besides the earlier stages' results)."""
 
 
 class Pipeline:
@@ -84,6 +98,9 @@ class Pipeline:
         """
         first = STAGES.index(choice(start, "start", STAGES))
         self.out.mkdir(parents=True, exist_ok=True)
+        if first > 0:
+            self._check_kept_settings(first)
+        self._remove_outputs(first)  # nothing of an older run survives beside this one's new results
         if first > 0:
             self._load_before(first)
         self.config.write(self.out / CONFIG_FILE)
@@ -153,6 +170,30 @@ class Pipeline:
         evaluation = evaluate(self.state, self.config)
         write_json(self.out / "evaluation.json", evaluation)
         self.state["evaluation"] = evaluation
+
+    # ---- what a run directory keeps -------------------------------------------------------------
+    def _check_kept_settings(self, first: int) -> None:
+        """Refuse to redo stages from ``first`` on results made with settings other than this config's."""
+        path = self.out / CONFIG_FILE
+        if not path.is_file():
+            raise FileNotFoundError(f"{self.out}: cannot start at {STAGES[first]!r}: no {CONFIG_FILE} of an earlier run; "
+                                    f"run from 'demonstrate'")
+        saved = PipelineConfig.from_toml(path)
+        for stage in STAGES[:first]:
+            changed = self.config.differences(saved, STAGE_SETTINGS[stage])
+            if changed:
+                what = ", ".join(f"{k} {old!r} -> {new!r}" for k, (new, old) in changed.items())
+                raise ValueError(f"{self.out}: the kept stage {stage!r} was made with other settings ({what}); "
+                                 f"start at {stage!r} or earlier to apply them")
+
+    def _remove_outputs(self, first: int) -> None:
+        """Delete what the stages from ``first`` on (and the report) wrote before."""
+        for stage in STAGES[first:]:
+            for name in STAGE_FILES[stage]:
+                (self.out / name).unlink(missing_ok=True)
+        report = self.out / REPORT_DIR
+        if report.is_dir() and (report / "index.html").is_file():
+            shutil.rmtree(report)
 
     # ---- loading what earlier stages saved ---------------------------------------------------------
     def _load_before(self, first: int) -> None:

@@ -1,7 +1,7 @@
 """Stages 4–5, ``learn``: each segment's demonstrations aligned in time and learned as an impedance DMP.
 
 For every sub-skill (reach, carry, retreat) the demonstrations' pieces (:func:`~.segments.piece`) are
-aligned on motion and stiffness together — DTW to the median-length piece
+aligned on the motion (:data:`ALIGN_FIELDS`; with the stiffness too, its sEMG noise warped the paths) — DTW to the median-length piece
 (:func:`~skilltransfer.alignment.align_to_reference`) or GTW (4.11) of all at once
 (:class:`~skilltransfer.alignment.GTW`) — and one :class:`~skilltransfer.primitives.ImpedanceDMP`
 (4.22)–(4.25) learns the aligned pieces' motion ``x`` (3, m) and stiffness indicator (1) on one phase
@@ -37,9 +37,9 @@ def align_segment(pieces: DemoSet, method: str) -> DemoSet:
 def learn_segments(demos: DemoSet, segmentation: list[CarrySegmentation], config: PipelineConfig
                    ) -> tuple[dict[str, DemoSet], dict[str, Skill]]:
     """``{segment: aligned pieces}`` and ``{segment: Skill}`` for every segment of :data:`SEGMENTS`."""
-    if [s.name for s in segmentation] != list(demos.names):
-        raise ValueError(f"segmentation: its demonstrations {[s.name for s in segmentation]} are not the "
-                         f"demonstrations {list(demos.names)}")
+    if [(s.name, s.n_samples) for s in segmentation] != [(d.name, d.n_samples) for d in demos]:
+        raise ValueError(f"segmentation: made for demonstrations {[(s.name, s.n_samples) for s in segmentation]} "
+                         f"(name, samples), not these {[(d.name, d.n_samples) for d in demos]}")
     aligned, skills = {}, {}
     for name in SEGMENTS:
         pieces = DemoSet([piece(d, *s.span(name)) for d, s in zip(demos, segmentation)], meta=demos.meta)

@@ -78,7 +78,7 @@ from .demonstrator_performance import DOWN, HOLD, K_MAX, K_MIN, PHYSICS_DT, Perf
 from .demonstrator_strategy import co_contraction, draw_plan, intended_path
 from .scenes import make
 
-__all__ = ["ENDPOINT_SPAN", "K_MAX", "K_MIN", "META_KEYS", "Demonstrator", "GroundTruth"]
+__all__ = ["ENDPOINT_SPAN", "K_MAX", "K_MIN", "META_KEYS", "DemonstrationFailed", "Demonstrator", "GroundTruth"]
 
 TASKS = ("lift_place", "water_lifting")
 ROBOTS = ("baxter",)
@@ -89,6 +89,11 @@ CLEARANCE = 0.05
 META_KEYS = frozenset({"task", "robot", "arm", "object", "rate_hz", "emg_rate_hz", "attempts", "x", "force",
                        "orientation_wxyz", "orientation_error_max_rad", "units"})
 """The keys of a simulated Demonstration's ``meta``: what a real recording's log knows, nothing more."""
+
+
+class DemonstrationFailed(RuntimeError):
+    """Every draw of a demonstration failed (out of reach or failing the scene's test): the task as set up
+    cannot be demonstrated."""
 
 
 @dataclass(frozen=True)
@@ -236,8 +241,8 @@ class Demonstrator:
 
         Raises
         ------
-        RuntimeError
-            When ``max_attempts`` draws of a demonstration all fail (unreachable for the follower or
+        DemonstrationFailed
+            (a RuntimeError) When ``max_attempts`` draws of a demonstration all fail (unreachable for the follower or
             failing the scene's success test).
         """
         n = positive_int(n, "n")
@@ -274,7 +279,7 @@ class Demonstrator:
             if rollout.success and performance.grasped:
                 return self._record(name, scene, plan, performance, rollout, p_of, attempt, failed)
             failed.append({"reason": "scene", "grasped": performance.grasped, **json_safe(rollout.metrics)})
-        raise RuntimeError(f"{self.task}: demonstration {name} failed in all {self.max_attempts} attempts "
+        raise DemonstrationFailed(f"{self.task}: demonstration {name} failed in all {self.max_attempts} attempts "
                            f"(unreachable for the follower or failing the scene's success test); "
                            f"last failure {failed[-1]}")
 
