@@ -1,6 +1,6 @@
 """Write docs/experiments.md from the JSON of ``skilltransfer experiments [--quick] --json FILE``.
 
-    skilltransfer experiments --quick --json /tmp/experiments.json
+    skilltransfer experiments --quick --json /tmp/experiments.json     # about 5 minutes on 2 cores
     python docs/experiments_page.py docs/experiments.md /tmp/experiments.json [MORE.json ...]
 
 Several JSON files (each a list of results or one result) are merged, later ones replacing earlier
