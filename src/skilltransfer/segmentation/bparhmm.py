@@ -12,9 +12,7 @@ estimator: input handling, preprocessing, several chains in parallel, and the wi
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from functools import partial
 from typing import Any
@@ -22,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..data import Demonstration, DemoSet
+from ..distributed import run_jobs
 from ..serialization import Model
 from ..validation import describe, positive_finite, positive_int, validate_samples
 from . import chain, mniw
@@ -56,10 +55,14 @@ class BPARHMM(Model):
         For Demonstration input, the per-sample fields stacked as y_t (the book: ``("x", "stiffness")``).
         None: ``x`` (or ``q`` when there is no ``x``), then ``stiffness`` when present.
     n_jobs : int or None
-        Processes running chains in parallel (None: one per core, at most n_chains; 1: in this process).
+        Local processes running chains in parallel (None: one per core, at most n_chains; 1: in this process).
+    backend : {"local", "ray"}
+        Where the chains run (:func:`skilltransfer.distributed.run_jobs`): this machine's processes or a
+        Ray cluster (the ``[distributed]`` extra). Each chain's seed comes from ``random_state``, so both
+        give the same result.
     executor : object or None
         Anything with ``map(fn, iterable)`` (a ``concurrent.futures`` executor, ``ray.util.multiprocessing.Pool``)
-        to run the chains on instead of the local process pool.
+        to run the chains on instead of ``backend``.
     random_state : int, numpy Generator or None
         Seeds every chain (chain c gets the c-th child of one SeedSequence).
 
@@ -87,7 +90,7 @@ class BPARHMM(Model):
     def __init__(self, ar_order: int = 1, n_iter: int = 1200, n_chains: int = 10, alpha: float = 1.0,
                  gamma: float = 0.1, kappa: float = 100.0, sample_hyperparameters: bool = True,
                  ar_precision: float = 10.0, preprocess: bool = True, subsample: int = 1, smooth: int = 1,
-                 fields=None, n_jobs: int | None = None, executor=None, random_state=None):
+                 fields=None, n_jobs: int | None = None, backend: str = "local", executor=None, random_state=None):
         self.ar_order = ar_order
         self.n_iter = n_iter
         self.n_chains = n_chains
@@ -101,6 +104,7 @@ class BPARHMM(Model):
         self.smooth = smooth
         self.fields = fields
         self.n_jobs = n_jobs
+        self.backend = backend
         self.executor = executor
         self.random_state = random_state
 
@@ -175,14 +179,7 @@ class BPARHMM(Model):
 
         if self.executor is not None:
             return collect(self.executor.map(job, seeds))
-        n_jobs = self.n_jobs
-        if n_jobs is None:
-            n_jobs = min(len(seeds), os.cpu_count() or 1)
-        n_jobs = positive_int(n_jobs, "n_jobs")
-        if n_jobs == 1 or len(seeds) == 1:
-            return collect(job(s) for s in seeds)
-        with ProcessPoolExecutor(max_workers=min(n_jobs, len(seeds))) as pool:
-            return collect(pool.map(job, seeds))
+        return collect(run_jobs(job, seeds, self.backend, self.n_jobs))
 
     def fit(self, sequences, progress: Callable[[int, int], None] | None = None) -> BPARHMM:
         """Sample the posterior of every chain on ``sequences`` and keep the best chain's last sample.
