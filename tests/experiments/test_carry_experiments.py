@@ -9,7 +9,7 @@ from skilltransfer import experiments
 def test_lift_place_quick_reproduces_the_book_direction():
     result = experiments.run("lift_place", seed=0, quick=True)
     m = result["measured"]
-    # measured 3/3, 0/3, 3/3 (clearance 4.6, -0.6, 2.9 mm) at seed 0 quick; full: 7/7, 2/7, 7/7
+    # measured 3/3, 0/3, 3/3 (clearance 4.6, -0.4, 3.0 mm) at seed 0 quick; full: 7/7, 1/7, 7/7 (book 7/7, 1/7, 6/7)
     assert m["subtask1_object1_demonstrated_stiffness"]["successes"] == 3
     assert m["subtask2_object2_demonstrated_stiffness"]["successes"] <= 1
     assert m["subtask3_object2_generalised_stiffness"]["successes"] >= 2
