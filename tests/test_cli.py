@@ -83,7 +83,7 @@ def test_info_of_a_trajectory(tmp_path):
         (["import", "lasa:Circle", "-o", "c.h5"], "error: name: expected a LASA shape"),
         (["import", "lasa:Angle", "-o", "newdir"], "error: path: cannot tell the format of 'newdir'"),
         (["import", "lasa:Angle", "-o", "a.h5", "--resample", "linear"], "error: --resample: applies to reading ROS 2 bags only"),
-        (["import", "lasa:Angle", "-o", "a.h5", "--format", "xls"], "error: --format: expected one of ['hdf5', 'npz', 'csv', 'rosbag2'], got 'xls'"),
+        (["import", "lasa:Angle", "-o", "a.h5", "--format", "xls"], "error: --format: expected one of ['hdf5', 'npz', 'csv', 'rosbag2', 'robomimic', 'lerobot'], got 'xls'"),
         (["import", "lasa:Angle", "-o", "bag", "--format", "rosbag2", "--out-topic", "emg"], "error: --out-topic: expected FIELD=/topic, got 'emg'"),
         (["import", "lasa:Angle", "-o", "a.h5", "--topic", "emg=/e"], "error: --topic: applies to reading ROS 2 bags only"),
         (["import", "lasa:Angle", "-o", "a.h5", "--out-topic", "emg=/e"], "error: --out-topic: applies to writing ROS 2 bags only"),
@@ -196,3 +196,20 @@ def test_experiments_json_is_strict_atomic_and_never_replaces_a_foreign_file(tmp
     notes.write_text("mine")
     result = runner.invoke(app, ["experiments", "plugging", "--json", str(notes)])
     assert result.exit_code == 2 and "refusing to overwrite" in result.output and notes.read_text() == "mine"
+
+
+def test_import_converts_to_and_from_robomimic_and_lerobot(tmp_path):
+    pytest.importorskip("pyarrow")
+    t = np.arange(40) / 20.0  # both formats store one rate, not time stamps
+    demos = st.DemoSet([st.Demonstration(t=t, q=np.column_stack([np.sin(t + k), np.cos(t)]), name=f"d{k}") for k in range(2)])
+    st.save(demos, tmp_path / "angle.h5")
+    robo = tmp_path / "angle_robomimic.hdf5"
+    made = runner.invoke(app, ["import", str(tmp_path / "angle.h5"), "-o", str(robo), "--format", "robomimic"])
+    assert made.exit_code == 0, made.output
+    back = runner.invoke(app, ["import", str(robo), "-o", str(tmp_path / "back.npz")])
+    assert back.exit_code == 0, back.output
+    assert st.load(tmp_path / "back.npz").equals(st.load(tmp_path / "angle.h5"))
+    lerobot = runner.invoke(app, ["import", str(tmp_path / "angle.h5"), "-o", str(tmp_path / "angle_lerobot"), "--format", "lerobot"])
+    assert lerobot.exit_code == 0, lerobot.output
+    wrong = runner.invoke(app, ["import", str(tmp_path / "angle.h5"), "-o", str(tmp_path / "x.npz"), "--rate-hz", "20"])
+    assert wrong.exit_code == 2 and "--rate-hz: applies to reading robomimic files only" in wrong.output

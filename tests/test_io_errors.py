@@ -178,7 +178,7 @@ def test_file_with_invalid_content_names_the_field(tmp_path):
 def test_unknown_paths_and_formats(tmp_path):
     with pytest.raises(FileNotFoundError, match="no such file or directory"):
         st.load(tmp_path / "nothing.h5")
-    with pytest.raises(ValueError, match=r"format: expected one of \['hdf5', 'npz', 'csv', 'rosbag2', 'lasa'\], got 'xls'"):
+    with pytest.raises(ValueError, match=r"format: expected one of \['hdf5', 'npz', 'csv', 'rosbag2', 'lasa', 'robomimic', 'lerobot'\], got 'xls'"):
         st.load(tmp_path / "a.h5", format="xls")
     (tmp_path / "notes.txt").write_text("hi")
     with pytest.raises(ValueError, match="cannot tell the format"):

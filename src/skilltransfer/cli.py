@@ -127,7 +127,10 @@ def import_(
     src: Annotated[str, typer.Argument(help="What to read: a .h5/.npz file, a CSV directory, a ROS 2 bag, or lasa:NAME.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Where to write; the format follows the suffix.")],
     format: Annotated[
-        Optional[str], typer.Option("--format", "-f", help="Output format: hdf5, npz, csv or rosbag2 (needed for a new directory).")
+        Optional[str], typer.Option("--format", "-f", help="Output format: hdf5, npz, csv, rosbag2, robomimic (.hdf5) or lerobot (a directory); needed for a new directory.")
+    ] = None,
+    rate_hz: Annotated[
+        Optional[float], typer.Option("--rate-hz", help="Reading a robomimic file without env_args control_freq: its control rate, Hz.")
     ] = None,
     storage: Annotated[str, typer.Option(help="ROS 2 bag storage when writing one: sqlite3 or mcap.")] = "sqlite3",
     topic: Annotated[
@@ -140,7 +143,7 @@ def import_(
         Optional[str], typer.Option(help="Reading a ROS 2 bag: 'linear' interpolates topics stamped off the clock onto it.")
     ] = None,
 ) -> None:
-    """Convert demonstrations between formats (HDF5, npz, CSV directory, ROS 2 bag, LASA).
+    """Convert demonstrations between formats (HDF5, npz, CSV directory, ROS 2 bag, LASA, robomimic, LeRobot).
 
     Examples:
 
@@ -148,13 +151,20 @@ def import_(
     * `skilltransfer import angle.h5 -o angle_csv --format csv`
     * `skilltransfer import run1_bag -o run1.h5 --topic emg=/myo/emg --resample linear`
     * `skilltransfer import angle.h5 -o angle_bags --format rosbag2 --storage mcap --out-topic x=/pen/pose`
+    * `skilltransfer import low_dim.hdf5 -o demos.h5 --rate-hz 20` (robomimic) ;
+      `skilltransfer import demos.h5 -o lerobot_set --format lerobot`
     """
     with _user_errors():
         read_options = {}
-        if detect_format(src) == "rosbag2":
+        source_format = detect_format(src)
+        if source_format == "rosbag2":
             read_options = {"topics": _parse_topics(topic or [], "--topic"), "resample": resample}
         elif resample is not None or topic:
             raise ValueError(f"{'--resample' if resample is not None else '--topic'}: applies to reading ROS 2 bags only")
+        if rate_hz is not None:
+            if source_format != "robomimic":
+                raise ValueError(f"--rate-hz: applies to reading robomimic files only; {src} is {source_format}")
+            read_options["rate_hz"] = rate_hz
         obj = load(src, **read_options)
         out_format = _output_format(output, format)
         write_options = {}
@@ -359,7 +369,7 @@ def _output_format(output: Path, format: str | None) -> str:
         implied = detect_format(output, for_writing=True)
     except ValueError:
         implied = None
-    if implied is not None and implied != format:
+    if implied is not None and implied != format and not (implied == "hdf5" and format == "robomimic"):
         raise ValueError(f"--format: {format} contradicts the output {output}, which names a {implied} file")
     return format
 

@@ -1,16 +1,19 @@
 """Readers and writers behind :func:`load` and :func:`save`.
 
-| format    | path                                   | module                              |
-|-----------|----------------------------------------|-------------------------------------|
-| "hdf5"    | ``*.h5``, ``*.hdf5``                   | :mod:`skilltransfer.io.hdf5`        |
-| "npz"     | ``*.npz``                              | :mod:`skilltransfer.io.npz`         |
-| "csv"     | a directory with ``meta.json``         | :mod:`skilltransfer.io.csvdir`      |
-| "rosbag2" | a bag directory, or a folder of bags   | :mod:`skilltransfer.io.rosbag2`     |
-| "lasa"    | ``lasa:<Shape>`` (read only)           | :mod:`skilltransfer.io.lasa`        |
+| format      | path                                        | module                                 |
+|-------------|---------------------------------------------|----------------------------------------|
+| "hdf5"      | ``*.h5``, ``*.hdf5``                        | :mod:`skilltransfer.io.hdf5`           |
+| "npz"       | ``*.npz``                                   | :mod:`skilltransfer.io.npz`            |
+| "csv"       | a directory with ``meta.json``              | :mod:`skilltransfer.io.csvdir`         |
+| "rosbag2"   | a bag directory, or a folder of bags        | :mod:`skilltransfer.io.rosbag2`        |
+| "lasa"      | ``lasa:<Shape>`` (read only)                | :mod:`skilltransfer.io.lasa`           |
+| "robomimic" | ``*.hdf5``, ``*.h5`` with ``/data/demo_*``  | :mod:`skilltransfer.io.robomimic`      |
+| "lerobot"   | a directory with ``meta/info.json``         | :mod:`skilltransfer.io.lerobot`        |
 
 The format comes from ``format=`` or else from the path: its suffix, or for a directory its contents.
-A directory to be written needs ``format="csv"`` or ``format="rosbag2"``, or an existing output of
-that format at the path.
+A directory to be written needs ``format="csv"``, ``"rosbag2"`` or ``"lerobot"``, or an existing output
+of that format at the path. An HDF5 file is read as robomimic when it has robomimic's ``/data`` group;
+writing a new one needs ``format="robomimic"`` (a new ``.hdf5`` path means this library's own layout).
 """
 
 from __future__ import annotations
@@ -19,12 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from ..data import DemoSet, Trajectory
-from . import csvdir, hdf5, npz
+from . import csvdir, hdf5, lerobot, npz, robomimic
 from .records import FileFormatError
 
 __all__ = ["FORMATS", "FileFormatError", "detect_format", "load", "save"]
 
-FORMATS = ("hdf5", "npz", "csv", "rosbag2", "lasa")
+FORMATS = ("hdf5", "npz", "csv", "rosbag2", "lasa", "robomimic", "lerobot")
 _LASA_PREFIX = "lasa:"
 
 
@@ -50,19 +53,23 @@ def detect_format(path: str | Path, *, for_writing: bool = False) -> str:
     p = Path(text)
     suffix = p.suffix.lower()
     if suffix in hdf5.SUFFIXES:
-        return "hdf5"
+        # An existing robomimic file is read as one, and replaced by one only when this library wrote it.
+        is_robomimic = robomimic.is_ours(p) if for_writing else robomimic.is_robomimic(p)
+        return "robomimic" if is_robomimic else "hdf5"
     if suffix in npz.SUFFIXES:
         return "npz"
     if _looks_like_bag(p):
         return "rosbag2"
+    if lerobot.is_lerobot(p):
+        return "lerobot"
     if csvdir.is_csv_dir(p):
         return "csv"
     if not for_writing and not p.exists():
         raise FileNotFoundError(f"{p}: no such file or directory")
     hint = (
-        "give format='csv' or format='rosbag2' for a directory"
+        "give format='csv' or format='rosbag2' for a directory (format='lerobot' for a LeRobot dataset)"
         if for_writing
-        else "expected a .h5/.hdf5 or .npz file, a CSV directory with meta.json, or a ROS 2 bag"
+        else "expected a .h5/.hdf5 or .npz file, a CSV directory with meta.json, a ROS 2 bag or a LeRobot dataset"
     )
     raise ValueError(f"path: cannot tell the format of {text!r}: {hint}")
 
@@ -77,7 +84,8 @@ def load(path: str | Path, format: str | None = None, **options: Any) -> DemoSet
     format : str, optional
         One of :data:`FORMATS`; default from the path.
     **options
-        Passed to the reader (e.g. ``topics=``, ``clock=``, ``resample=`` for ROS 2 bags).
+        Passed to the reader (e.g. ``topics=``, ``clock=``, ``resample=`` for ROS 2 bags; ``rate_hz=``,
+        ``keys=``, ``pose=`` for robomimic; ``fields=``, ``episodes=`` for LeRobot).
 
     Examples
     --------
@@ -92,7 +100,8 @@ def load(path: str | Path, format: str | None = None, **options: Any) -> DemoSet
         return lasa.load(str(path)[len(_LASA_PREFIX):] if str(path).startswith(_LASA_PREFIX) else str(path))
     if not Path(path).exists():
         raise FileNotFoundError(f"{path}: no such file or directory")
-    reader = {"hdf5": hdf5.read, "npz": npz.read, "csv": csvdir.read}.get(fmt) or _rosbag2().read
+    readers = {"hdf5": hdf5.read, "npz": npz.read, "csv": csvdir.read, "robomimic": robomimic.read, "lerobot": lerobot.read}
+    reader = readers.get(fmt) or _rosbag2().read
     return reader(path, **options)
 
 
@@ -105,14 +114,17 @@ def save(obj: Any, path: str | Path, format: str | None = None, **options: Any) 
     Parameters
     ----------
     format : str, optional
-        One of ``"hdf5"``, ``"npz"``, ``"csv"``, ``"rosbag2"``; default from the path.
+        One of ``"hdf5"``, ``"npz"``, ``"csv"``, ``"rosbag2"``, ``"robomimic"``, ``"lerobot"``; default
+        from the path.
     **options
         Passed to the writer (e.g. ``storage="mcap"``, ``topics=`` for ROS 2 bags).
     """
     fmt = _check_format(format) or detect_format(path, for_writing=True)
     if fmt == "lasa":
         raise ValueError("format: the LASA data set is read only")
-    writer = {"hdf5": hdf5.write, "npz": npz.write, "csv": csvdir.write}.get(fmt) or _rosbag2().write
+    writers = {"hdf5": hdf5.write, "npz": npz.write, "csv": csvdir.write, "robomimic": robomimic.write,
+               "lerobot": lerobot.write}
+    writer = writers.get(fmt) or _rosbag2().write
     return writer(obj, path, **options)
 
 
