@@ -4,11 +4,13 @@ Measured in development (quick, seed 0). Pushing: 2 of the 10 demonstrations pus
 while the robot imitated the tutor; 8 of the 10 single-demonstration DMPs fail (the book: 6; over
 seeds 0–9: 4–8, mean 6.1) — 5 pass over the board, 3 stop short, none pushes both — and all 8 succeed
 with their goal moved to the fused one; the fused DMP pushes the left board off (27 cm, off at
-2.02 s), reaches its goal at step 83 of 100 (τ = 1) and 42 (τ = 0.5, off at 1.00 s); the right
-board's goal (S0 −0.79 rad, S1 −0.02, E1 +0.17 from the left one) pushes that board off with the
-left one still on (1.6 cm). Cutting: all 10 demonstrations cut the 10 N object; the fused terminal
-p is 0.662; the six spatial cuts separate within 1.3 mm of their aim; on the 28 N ± 6 % objects the
-reference cuts 0/5 (87–95 % deep), 0.8 3/5 (the book 1/5), 0.9 5/5.
+2.02 s); the arm in MuJoCo reaches its goal at step 88 of 100 (τ = 1) and 41 (τ = 0.5, off at
+1.00 s), the rollout at 83 and 42 (structural, not counted); the right board's goal (S0 −0.79 rad,
+S1 −0.02, E1 +0.17 from the left one) pushes that board off with the left one still on (1.6 cm).
+Cutting: all 10 demonstrations cut the 10 N object; the fused terminal p is 0.660 (the generator's
+0.65: not counted); the six spatial cuts separate within 1.3 mm of their aim; on the 28.7 N ± 6 %
+objects (calibrated on seeds 100–106) the reference cuts 0/5 (83–92 % deep), 0.8 1/5, 0.9 4/5
+(the book 5/5; it misses the hardest draw, 29.1 N).
 """
 
 import json
@@ -83,21 +85,84 @@ def test_a_failed_single_push_is_too_high_or_too_short(pushing):
             assert height < 0.02 and moved > pb.EDGE_TRAVEL_M
 
 
-def test_start_goal_and_tau_modulation(pushing):
+def test_start_goal_and_tau_modulation_in_mujoco(pushing):
+    """The book's claims on the arm and boards: from moved starts the arm settles at the goal and pushes the
+    board off; the new goal pushes the other board; τ = 0.5 gets the arm to its goal by step 50, twice as fast."""
     m = pushing["measured"]
     for offset in pb.START_OFFSETS_RAD:
         entry = m[f"start_s0_{offset:+.1f}"]
-        assert entry["final_goal_error_rad"] < 1e-3 and entry["s0_overshoot_rad"] < 0.01
-        assert 80 <= entry["reach_step"] <= 86 and entry["replay_success"]
+        assert entry["replay_success"] and entry["replay_executed_reach_step"] is not None
+        assert entry["replay_executed_goal_error_rad"] < pb.REACH_TOLERANCE_RAD
+        assert entry["start_flange_past_left_board_edge_m"] < 0  # ±0.1 rad: the flange starts beside the board
+        assert pb.start_note(entry) is None
     new = m["new_goal"]
     assert new["success"] and new["right_off"] and not new["left_off"] and new["left_displacement_m"] < 0.03
     change = np.array(new["goal_change_rad"])
     assert abs(change[0]) > 3 * np.abs(change[1:]).max()  # mostly S0, as the book's [-0.232, -0.088, -0.029]
     assert change[0] < 0 and new["book_goal_change_rad"][0] < 0  # towards −y in both
-    assert min(new["shape_correlation"]) > 0.99
-    assert m["fused"]["reach_step"] == 83 and m["tau_0.5"]["reach_step"] == 42
-    ratio = m["tau_0.5"]["target_off_time_s"] / m["fused"]["target_off_time_s"]
+    fused, fast = m["fused"], m["tau_0.5"]
+    assert fused["executed_reach_step"] == 88 and fast["executed_reach_step"] == 41  # the arm, not the rollout
+    ratio = fast["target_off_time_s"] / fused["target_off_time_s"]
     assert 0.45 < ratio < 0.55  # 1.00 s against 2.02 s
+
+
+def test_dmp_invariants_are_measured_not_counted(pushing):
+    """Convergence from a moved start, |r| = 1 under an Ijspeert goal change and τ halving the reach step are
+    properties of any fitted DMP: asserted here, reported in ``notes``, and not among the book's claims."""
+    m = pushing["measured"]
+    assert pb.structural(m, pb.START_OFFSETS_RAD) == dict.fromkeys(pb.STRUCTURAL, True)
+    assert not set(pb.STRUCTURAL) & set(pushing["agrees"])
+    for name in pb.STRUCTURAL:
+        assert pushing["notes"][name].startswith("structural: a DMP invariant")
+    for offset in pb.START_OFFSETS_RAD:
+        entry = m[f"start_s0_{offset:+.1f}"]
+        assert entry["final_goal_error_rad"] < 1e-3 and entry["s0_overshoot_rad"] < 0.01
+        assert 80 <= entry["reach_step"] <= 86
+    assert min(m["new_goal"]["shape_correlation"]) > 0.99
+    assert m["fused"]["reach_step"] == 83 and m["tau_0.5"]["reach_step"] == 42
+
+
+def test_dmp_invariants_hold_for_any_single_push():
+    """The invariants on DMPs of single recordings (no simulation): whatever the demonstration, the rollout
+    converges from a moved start, keeps its shape exactly under a goal change, and τ = 0.5 halves the step."""
+    scene = PushOffScene()
+    demos = pb.on_one_clock(pb.kinect_demonstrations(scene, np.random.default_rng(5), n=3))
+    for demo in demos:
+        dmp = pb.fit_dmp(DemoSet([demo]))
+        start, goal = dmp.starts_[0], dmp.goals_[0]
+        slow, fast = pb.reach_step(dmp), pb.reach_step(dmp, tau=0.5)
+        assert slow is not None and abs(fast / slow - 0.5) <= 0.05
+        for offset in (-0.2, 0.2):
+            assert pb.reach_step(dmp, start=start + [offset, 0.0, 0.0]) is not None
+        assert min(pb.shape_kept(dmp, goal + [-0.3, 0.05, 0.1])) > 1 - 1e-9
+
+
+def test_a_start_replay_note_says_what_happened():
+    """The note on a start-modulation replay follows its measurements, not a fixed story."""
+    base = {"final_goal_error_rad": 5e-4, "start_flange_past_left_board_edge_m": -0.05,
+            "start_flange_past_right_board_edge_m": -0.15, "replay_success": False, "replay_left_off": False,
+            "replay_right_off": False, "replay_left_displacement_m": 0.04, "replay_right_displacement_m": 0.0,
+            "replay_lowest_flange_above_table_m": 0.003, "replay_pressed_on_left_board_s": 0.0,
+            "replay_pressed_on_right_board_s": 0.0, "replay_executed_reach_step": 90,
+            "replay_executed_goal_error_rad": 0.004}
+    short = pb.start_note(base)
+    assert "short of the left board" in short and "moved 4.0 cm" in short and "came down" not in short
+    landed = pb.start_note(base | {"start_flange_past_left_board_edge_m": 0.018, "replay_pressed_on_left_board_s": 2.6,
+                                   "replay_lowest_flange_above_table_m": 0.026, "replay_executed_reach_step": None,
+                                   "replay_executed_goal_error_rad": 0.05})
+    assert "past the left board's inner edge" in landed and "came down on the left board for 2.6 s" in landed
+    assert "0.050 rad from the goal" in landed
+    over = pb.start_note(base | {"replay_lowest_flange_above_table_m": 0.03, "replay_left_displacement_m": 0.0})
+    assert "passed over" in over and "came down" not in over
+    both = pb.start_note(base | {"replay_left_off": True, "replay_right_off": True, "replay_left_displacement_m": 0.3})
+    assert "right board went off too" in both
+    clean = base | {"replay_success": True, "replay_left_off": True, "replay_left_displacement_m": 0.3}
+    assert pb.start_note(clean) is None
+    brushed = pb.start_note(clean | {"start_flange_past_right_board_edge_m": 0.003, "replay_pressed_on_right_board_s": 1.1,
+                                     "replay_right_displacement_m": 0.043})
+    assert brushed.startswith("the DMP's rollout converges") and "the push succeeds (the flange came down on the right " \
+        "board for 1.1 s, pressing on top of it; the right board moved 4.3 cm)" in brushed
+    assert "past the right board's inner edge" in brushed
 
 
 def test_the_book_goal_values_do_not_fit_this_table():
@@ -144,12 +209,31 @@ def cutting():
 
 def test_cutting_claims(cutting):
     for claim, holds in cutting["agrees"].items():
-        if claim in ("p_0.8_mostly_fails", "success_counts_0_1_5_of_5"):
-            assert not holds and "0, 3, 5 of 5" in cutting["notes"][claim]  # the book 0, 1, 5
+        if claim == "success_counts_0_1_5_of_5":
+            assert not holds and "0, 1, 4 of 5" in cutting["notes"][claim]  # the book 0, 1, 5
         else:
             assert holds, claim
+    # the learned reference p_T is the generator's 0.65 by construction: reported, not counted
+    assert "reference_terminal_p_is_0.65" not in cutting["agrees"]
+    assert cutting["notes"]["reference_terminal_p_is_0.65"].startswith("structural:")
     json.dumps(cutting, allow_nan=False)
     _finite(cutting["measured"])
+
+
+def test_the_harder_object_is_calibrated_on_held_out_seeds():
+    """The nominal hardness comes from other seeds' skills (not the evaluated 0–9), by a stated rule."""
+    assert not set(cut.CALIBRATION_SEEDS) & set(range(10))
+    medians = cut.CALIBRATION_MEDIANS_N
+    assert medians["p_reference"] < medians["p_0.8"] < cut.HARD_HARDNESS_N < medians["p_0.9"]
+    assert cut.HARD_HARDNESS_N == pytest.approx(0.5 * (medians["p_0.8"] + medians["p_0.9"]), abs=0.06)
+
+
+@pytest.mark.slow
+def test_calibration_reproduces_the_hardness():  # about 200 s on one core
+    calibration = cut.calibrate_hardness()
+    for key, median in cut.CALIBRATION_MEDIANS_N.items():
+        assert calibration["medians_N"][key] == pytest.approx(median, abs=0.06)
+    assert calibration["hardness_N"] == pytest.approx(cut.HARD_HARDNESS_N, abs=0.06)
 
 
 def test_the_demonstrations_are_scored_cuts(cutting):
@@ -175,12 +259,16 @@ def test_spatial_generalisation_cuts_where_aimed(cutting):
 def test_stiffness_generalisation_on_the_harder_object(cutting):
     m = cutting["measured"]
     ref, mid, high = m["p_reference"], m["p_0.8"], m["p_0.9"]
-    assert ref["terminal_p"] == pytest.approx(0.662, abs=0.005)
+    assert ref["terminal_p"] == pytest.approx(0.660, abs=0.005)
     assert mid["terminal_p"] == pytest.approx(0.8, abs=0.005) and high["terminal_p"] == pytest.approx(0.9, abs=0.005)
-    assert (ref["successes"], mid["successes"], high["successes"]) == (0, 3, 5)
+    assert (ref["successes"], mid["successes"], high["successes"]) == (0, 1, 4)
     assert all(0.8 < f < 1.0 for f in ref["cut_fraction"])  # deep into the object, short of the board
-    for trial, (ok, hardness) in enumerate(zip(mid["success_per_trial"], mid["hardness_N"])):
-        assert ok == (hardness < 27.2), (trial, hardness)  # 0.8 cuts up to about 27 N
+    # per trial, a stiffer arm cuts at least what a softer one cuts; 0.9 misses only the hardest draw
+    for soft, stiff in ((ref, mid), (mid, high)):
+        assert all(b or not a for a, b in zip(soft["success_per_trial"], stiff["success_per_trial"]))
+        assert all(b >= a for a, b in zip(soft["cut_fraction"], stiff["cut_fraction"]))
+    missed = [h for ok, h in zip(high["success_per_trial"], high["hardness_N"]) if not ok]
+    assert missed == [max(high["hardness_N"])]
     assert all(20.0 < h < 35.0 for h in ref["hardness_N"])
     assert ref["hardness_N"] == mid["hardness_N"] == high["hardness_N"]  # the same objects in each condition
     assert ref["saturation_count"] == mid["saturation_count"] == high["saturation_count"] == 0
@@ -217,3 +305,4 @@ def test_cutting_is_seeded(cutting):
     assert [o["peak_force_N"] for o in outcomes] == again["peak_force_N"]
     other, _ = cut.demonstrations(scene, 1)
     assert not np.allclose(other[0].stiffness, demos[0].stiffness)
+    assert len(set(cut.STREAMS.values())) == len(cut.STREAMS)  # one stream per purpose

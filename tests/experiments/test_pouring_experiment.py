@@ -14,8 +14,6 @@ EXPECTED = {
     "demonstrations_pour_into_the_first_cup": True,
     "reproduction_pours_into_the_first_cup": True,
     "reproduction_tracks_the_demonstrations_mean": True,
-    "generalised_joints_converge_to_the_new_goal": True,
-    "generalised_profile_retained": True,
     "generalised_motion_pours_into_the_second_cup": False,  # the book's claim that this simulation does not show
 }
 
@@ -39,6 +37,16 @@ def test_claims_and_notes(result):
     note = result["notes"]["generalised_motion_pours_into_the_second_cup"]
     assert "d1 = 25" in note and "spilled" in note
     json.dumps(result, allow_nan=False)  # strict JSON
+
+
+def test_dmp_invariants_are_measured_not_counted(result):
+    """Convergence to a moved goal and a monotone, overshoot-free shift hold for any (7.1) DMP (a critically damped
+    linear system): asserted here and reported as structural in ``notes``, not counted among the book's claims."""
+    gen = result["measured"]["generalised"]
+    assert po.structural(gen) == dict.fromkeys(po.STRUCTURAL, True)
+    assert not set(po.STRUCTURAL) & set(result["agrees"])
+    for name in po.STRUCTURAL:
+        assert result["notes"][name].startswith("structural: a DMP invariant")
 
 
 def test_reproduction_pours_everything_into_the_first_cup(result):
@@ -84,7 +92,7 @@ def test_a_stiffer_spring_makes_the_moved_goal_before_the_pour(setup):
     """The lag is the book's d1 = 25: the same learning with K = 150 has made almost all the shift in time."""
     geometry, pours, dmp = setup
     goal = po.goal_posture(geometry, pours, geometry.scene.cups["second"], dmp.goals_[0])
-    window = po._pour_window(geometry, pours)
+    window = po.pour_window(geometry, pours)
     soft = po.generalisation_scores(dmp, goal, window)
     stiff = po.generalisation_scores(po.learn(pours, 0, **po.STIFF_SPRING), goal, window)
     assert soft["shift_made_at_pour_start"] < 0.7 < 0.9 < stiff["shift_made_at_pour_start"]  # measured 0.60, 0.92

@@ -12,7 +12,7 @@ joint stiffness from the co-contraction indicator p by chapter 3's mapping
 (the leader, mapped onto the follower's knife) goes from the home posture, 5 cm above the object,
 to 5 mm above the cut point ``CUT_Y_M`` (m from the object's centre along y) in ``PHASES`` approach,
 presses down to ``DEPTH_M`` below the board's top (cut) and holds (minimum jerk,
-:func:`~skilltransfer.sim.profiles.minimum_jerk`, knife vertical). The tutor is relaxed while
+:func:`~skilltransfer.sim.profiles.piecewise_minimum_jerk`, knife vertical). The tutor is relaxed while
 approaching (p = ``P_RELAXED``) and co-contracts while pressing, to a terminal p_T about
 ``P_TERMINAL`` (the book's reference terminal value 0.65). Each demonstration has its own phase
 durations (±10 %), cut point (σ 2 mm), depth (σ ``DEPTH_SPREAD_M``) and p_T (σ
@@ -44,18 +44,32 @@ them twice; the second set on the object moved by a few mm); both run the five s
   (1 ± 20 %) (a thicker skin), height 3 cm ± 2 mm and placement ± 5 mm along x and y. The object in
   the scene is fixed to the board, so its mass plays no part.
 
-**Why ``HARD_HARDNESS_N`` = 28 N.** The cut separates when the blade, near the board, still presses
-harder than the hardness: F ≈ k_z(p_T) · (depth + 1 mm), k_z the arm's vertical stiffness at that
-posture, and the last millimetres go slowly as F falls towards the hardness (much of the cut happens
-while the path still descends, so the damping adds to the spring). With the joint gains of p and the
-15 mm depth, the seed-0 skill (bisection on the hardness of the 3 cm object, 1 s of hold) separates
-objects up to about 23 N with its reference profile (p_T ≈ 0.66), 27 N with p_T = 0.8 and 31 N with
-0.9; the demonstrated 10 N object is cut with a wide margin. The harder object is set just beyond
-what a 0.8 terminal stiffness can cut and within 0.9's reach — the force of 0.8 is marginal — and
-the outcome of every trial is the simulation's. The skill itself varies with the seed (the mean depth
-of ten demonstrations by about ±1 mm, 7 % of the force): over seeds 0–9 the counts were 0/5 every
-time for the reference, 0–5 (mean 1.7) for 0.8 and 0–5 (mean 3.7) for 0.9; seeds 7 and 8 give the
-book's 0/5, 1/5, 5/5, seed 0 gives 0/5, 3/5, 5/5, and seed 3's skill (the shallowest) cuts none.
+**Random streams.** Every purpose draws from its own stream, ``np.random.default_rng([seed, k])``
+(:data:`STREAMS`): the tutor's variability, the harder objects, the moved object of the second spatial
+set, the observers' marks; the sEMG noise of demonstration i from ``[seed, 4, i]``.
+
+**Where ``HARD_HARDNESS_N`` = 28.7 N comes from.** The cut separates when the blade, near the board,
+still presses harder than the hardness: F ≈ k_z(p_T) · (depth + 1 mm), k_z the arm's vertical
+stiffness at that posture, and the last millimetres go slowly as F falls towards the hardness (much
+of the cut happens while the path still descends, so the damping adds to the spring). The book says
+only that the object is harder and has a thicker skin. The hardness is set on skills that are not
+evaluated: :func:`calibrate_hardness` learns the skill of each of :data:`CALIBRATION_SEEDS` (100–106)
+and finds by bisection (:func:`cuttable_hardness`, the nominal 3 cm object, 1 s of hold) the hardest
+object it separates with each terminal p. The medians are 23.0 N (reference, p_T ≈ 0.65; range
+20.1–25.3), 27.1 N (0.8; 25.1–30.6) and 30.2 N (0.9; 28.5–35.3); the harder object is halfway
+between 0.8's and 0.9's, 28.65 → 28.7 N: what a median skill cuts with 0.9 but not with 0.8. The
+demonstrated 10 N object is cut with a wide margin. The outcome of every trial is the simulation's.
+The skill varies with the seed (the mean depth of ten demonstrations by about ±1 mm, 7 % of the
+force), so an evaluated seed's counts are a draw: over seeds 0–9 the reference cut 1 of 50 trials
+(0/5 for every seed but seed 8), 0.8 cut 0–5 of 5 (mean 1.5) and 0.9 0–5 (mean 3.6). Seed 2 gives
+the book's 0/5, 1/5, 5/5; seed 0 gives 0/5, 1/5, 4/5 (its 0.9 misses the hardest draw, 29.1 N);
+seed 8's skill (the deepest) gives 1/5, 5/5, 5/5 and seed 7's (the shallowest: one of its ten
+demonstrations does not cut the 10 N object) cuts none.
+
+**Claims.** The per-condition stiffness claims are the book's direction: the reference fails every
+trial, 0.8 mostly fails, 0.9 mostly succeeds (the book: 5/5), success rises with p_T; the book's
+exact 0/5, 1/5, 5/5 is ``success_counts_0_1_5_of_5``. That the learned reference p_T is about 0.65 is
+the generator's constant (:data:`P_TERMINAL`), reported in ``notes`` and not counted.
 """
 
 from __future__ import annotations
@@ -71,7 +85,7 @@ from ..primitives import ImpedanceDMP
 from ..robots.ik import damped_pinv, track
 from ..sim import Simulation
 from ..sim.human import envelope_fluctuation
-from ..sim.profiles import minimum_jerk
+from ..sim.profiles import minimum_jerk, piecewise_minimum_jerk
 from ..sim.rollout import run as run_controller
 from ..sim.scenes.cutting import CuttingScene
 from .plugging import RIGID, SOFT
@@ -111,7 +125,17 @@ STIFFNESS_GOALS = (None, 0.8, 0.9)
 """p's goal: None keeps the learned reference (≈ 0.65)."""
 N_TRIALS, QUICK_TRIALS = 5, 5
 DEMO_HARDNESS_N = 10.0
-HARD_HARDNESS_N, HARDNESS_SPREAD = 28.0, 0.06
+CALIBRATION_SEEDS = tuple(range(100, 107))
+"""The seeds whose skills set the harder object's hardness (:func:`calibrate_hardness`); none is evaluated."""
+CALIBRATION_MEDIANS_N = {"p_reference": 23.0, "p_0.8": 27.1, "p_0.9": 30.2}
+""":func:`calibrate_hardness` over :data:`CALIBRATION_SEEDS`: the median hardness (N) each profile separates."""
+HARD_HARDNESS_N = 28.7
+"""The harder object's nominal hardness, N: halfway between the medians of 0.8 and 0.9 (28.65, rounded)."""
+HARDNESS_SPREAD = 0.06
+STREAMS = {"demonstrations": 0, "objects": 1, "spatial": 2, "judges": 3, "semg": 4}
+"""Every random draw comes from its own stream ``np.random.default_rng([seed, STREAMS[purpose]])`` (the sEMG
+noise of demonstration i from ``[seed, STREAMS["semg"], i]``): the tutor's variability, the harder objects, the
+moved object of the second spatial set, the observers' marks and the sEMG noise."""
 IK_STEP_S = 0.005
 """q* is solved every 5 ms along the rolled-out path and interpolated at 1 kHz."""
 
@@ -127,9 +151,7 @@ def knife_path(scene: CuttingScene, t: np.ndarray, ends: np.ndarray, cut_point: 
     home = arm.fk(arm.home)[:3, 3]
     above = cut_point + [0.0, 0.0, ABOVE_M]
     bottom = cut_point - [0.0, 0.0, scene.size[2] + depth]
-    a = minimum_jerk(t / ends[0])[:, None]
-    b = minimum_jerk((t - ends[0]) / (ends[1] - ends[0]))[:, None]
-    return np.where((t < ends[0])[:, None], home + a * (above - home), above + b * (bottom - above))
+    return piecewise_minimum_jerk([home, above, bottom], [ends[0], ends[1] - ends[0]], t)
 
 
 def indicator_profile(t: np.ndarray, ends: np.ndarray, terminal: float) -> np.ndarray:
@@ -208,7 +230,8 @@ def judge(outcome: dict[str, Any], rng: np.random.Generator) -> float:
 def demonstrations(scene: CuttingScene, seed: int) -> tuple[DemoSet, list[dict[str, Any]]]:
     """The ten scored demonstrations (commanded knife path x (T, 3) m, sEMG indicator p (T, 1)) and how
     each went on the follower."""
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng([seed, STREAMS["demonstrations"]])
+    judges = np.random.default_rng([seed, STREAMS["judges"]])
     raw, outcomes = [], []
     for i in range(N_DEMOS):
         ends = _phase_ends(rng)
@@ -218,14 +241,14 @@ def demonstrations(scene: CuttingScene, seed: int) -> tuple[DemoSet, list[dict[s
         depth = DEPTH_M + DEPTH_SPREAD_M * rng.standard_normal()
         terminal = P_TERMINAL + P_TERMINAL_SPREAD * rng.standard_normal()
         x = knife_path(scene, t, ends, point, depth)
-        noise = envelope_fluctuation(t.size, rate_hz=RATE, window=ENVELOPE_WINDOW, random_state=seed * 100 + i)
+        noise = envelope_fluctuation(t.size, rate_hz=RATE, window=ENVELOPE_WINDOW, random_state=[seed, STREAMS["semg"], i])
         p = np.clip(indicator_profile(t, ends, terminal) * (1.0 + noise), 0.01, 1.0)
         fine = np.arange(0.0, t[-1] + 1e-9, 0.001)
         xf = interpolate_rows(fine, t, x)
         plan = JointPlan(scene, fine, xf, np.gradient(xf, fine, axis=0), joint_stiffness(interpolate_rows(fine, t, p[:, None])[:, 0]))
         outcome = perform(scene, plan, float(t[-1]))
         outcomes.append(outcome | {"terminal_p": float(terminal), "depth_m": float(depth)})
-        raw.append((t, x, p, judge(outcome, rng)))
+        raw.append((t, x, p, judge(outcome, judges)))
     duration = float(np.mean([r[0][-1] for r in raw]))
     clock = np.linspace(0.0, duration, N_SAMPLES)
     demos = [Demonstration(t=clock, x=interpolate_rows(clock * t[-1] / duration, t, x),
@@ -279,6 +302,41 @@ def harder_objects(rng: np.random.Generator, n: int, reference: CuttingScene) ->
     return draws
 
 
+def cuttable_hardness(dmp: ImpedanceDMP, stiffness_goal: float | None = None, low: float = DEMO_HARDNESS_N,
+                      high: float = 60.0, tolerance: float = 0.25) -> float:
+    """The hardest nominal object (3 cm, 200 N·s/m, the demonstrated placement) that the skill separates with
+    p's goal ``stiffness_goal`` (None: the learned one), N: bisection on the hardness to ``tolerance``."""
+    planned = plan(CuttingScene(), dmp, stiffness_goal=stiffness_goal)
+
+    def cuts(hardness: float) -> bool:
+        return reproduce(CuttingScene(hardness=hardness), planned)["success"]
+
+    if not cuts(low):
+        return low
+    if cuts(high):
+        return high
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if cuts(middle) else (low, middle)
+    return 0.5 * (low + high)
+
+
+def calibrate_hardness(seeds=CALIBRATION_SEEDS) -> dict[str, Any]:
+    """The harder object's nominal hardness from skills learned with ``seeds`` (none of them an evaluated seed).
+
+    For each seed's skill, :func:`cuttable_hardness` with p's goal at the reference, 0.8 and 0.9; the rule
+    (:data:`HARD_HARDNESS_N`) is halfway between the median of what 0.8 cuts and the median of what 0.9 cuts.
+    """
+    limits: dict[str, list[float]] = {"p_reference": [], "p_0.8": [], "p_0.9": []}
+    for seed in seeds:
+        dmp = fit(demonstrations(CuttingScene(hardness=DEMO_HARDNESS_N), seed)[0])
+        for goal_p in STIFFNESS_GOALS:
+            limits["p_reference" if goal_p is None else f"p_{goal_p}"].append(cuttable_hardness(dmp, goal_p))
+    medians = {k: float(np.median(v)) for k, v in limits.items()}
+    return {"seeds": list(seeds), "limits_N": limits, "medians_N": medians,
+            "hardness_N": 0.5 * (medians["p_0.8"] + medians["p_0.9"])}
+
+
 def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
     scene = CuttingScene(hardness=DEMO_HARDNESS_N)
     demos, outcomes = demonstrations(scene, seed)
@@ -292,9 +350,9 @@ def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
         "peak_force_N": [o["peak_force_N"] for o in outcomes],
     }}
     goal = dmp.motion_.kappa_ @ dmp.motion_.goals_
-    measured.update(_spatial(scene, dmp, goal, 1 if quick else 2, np.random.default_rng([seed, 2])))
+    measured.update(_spatial(scene, dmp, goal, 1 if quick else 2, np.random.default_rng([seed, STREAMS["spatial"]])))
     trials = QUICK_TRIALS if quick else N_TRIALS
-    objects = harder_objects(np.random.default_rng([seed, 1]), trials, scene)
+    objects = harder_objects(np.random.default_rng([seed, STREAMS["objects"]]), trials, scene)
     for goal_p in STIFFNESS_GOALS:
         planned = plan(scene, dmp, stiffness_goal=goal_p)
         runs = [reproduce(CuttingScene(**obj), planned) for obj in objects]
@@ -332,17 +390,19 @@ def _spatial(scene: CuttingScene, dmp: ImpedanceDMP, goal: np.ndarray, sets: int
 
 
 def _claims(m: dict[str, Any], trials: int) -> dict[str, bool]:
+    """The book's claims, each decided by the cuts in MuJoCo. The per-condition stiffness claims are the book's
+    direction (the reference fails, 0.8 mostly fails, 0.9 mostly succeeds); its exact counts are
+    ``success_counts_0_1_5_of_5``."""
     spatial = [v for k, v in m.items() if k.startswith("spatial_cut_")]
     ref, mid, high = (m[k]["successes"] for k in ("p_reference", "p_0.8", "p_0.9"))
     book = BOOK["stiffness_successes"]
     return {
         "demonstrations_cut_the_object": m["demonstrations"]["separated"] == N_DEMOS,
-        "reference_terminal_p_is_0.65": abs(m["p_reference"]["terminal_p"] - BOOK["stiffness_terminal_reference"]) < 0.03,
         "spatial_all_cuts_separate": all(s["success"] for s in spatial),
         "spatial_cuts_where_aimed": all(s["where_aimed"] for s in spatial),
         "reference_stiffness_fails_every_trial": ref == 0,
         "p_0.8_mostly_fails": mid < trials / 2,
-        "p_0.9_succeeds_every_trial": high == trials,
+        "p_0.9_mostly_succeeds": high > trials / 2,
         "success_rises_with_stiffness": ref <= mid <= high and ref < high,
         "success_counts_0_1_5_of_5": trials == 5 and (ref, mid, high) == (book["0.65"], book["0.8"], book["0.9"]),
     }
@@ -353,21 +413,36 @@ def _notes(m: dict[str, Any], agrees: dict[str, bool]) -> dict[str, str]:
     hardness = np.round(m["p_0.8"]["hardness_N"], 1).tolist()
     text = (f"successes {counts['p_reference']}, {counts['p_0.8']}, {counts['p_0.9']} of {m['p_0.8']['trials']} "
             f"(the book: 0, 1, 5 of 5) on harder objects of {hardness} N (nominal {HARD_HARDNESS_N} N ± "
-            f"{100 * HARDNESS_SPREAD:.0f} %); per trial, 0.8: {m['p_0.8']['success_per_trial']}, "
-            f"0.9: {m['p_0.9']['success_per_trial']}")
-    notes = {}
-    for claim in ("p_0.8_mostly_fails", "p_0.9_succeeds_every_trial", "success_rises_with_stiffness",
+            f"{100 * HARDNESS_SPREAD:.0f} %, set on the held-out skills of seeds {CALIBRATION_SEEDS[0]}–"
+            f"{CALIBRATION_SEEDS[-1]}); per trial, reference: {m['p_reference']['success_per_trial']}, "
+            f"0.8: {m['p_0.8']['success_per_trial']}, 0.9: {m['p_0.9']['success_per_trial']}")
+    notes = {
+        "harder_object": (f"nominal hardness {HARD_HARDNESS_N} N: halfway between the median hardness the held-out "
+                          f"skills (seeds {CALIBRATION_SEEDS[0]}–{CALIBRATION_SEEDS[-1]}, not evaluated) separate "
+                          f"with p_T = 0.8 ({CALIBRATION_MEDIANS_N['p_0.8']} N) and with 0.9 "
+                          f"({CALIBRATION_MEDIANS_N['p_0.9']} N); see calibrate_hardness"),
+        "stiffness_claims": ("the per-condition claims are the book's direction (the reference fails every trial, 0.8 "
+                             "mostly fails, 0.9 mostly succeeds, success rises with p_T); the book's exact 0/5, 1/5, 5/5 "
+                             "is success_counts_0_1_5_of_5. The harder object used to be set by bisection on seed 0's own "
+                             "skill, which made seed 0's counts in-sample; it is now calibrated on other seeds' skills, "
+                             "and a skill's reach varies with its seed (over seeds 0-9, 0.9 cut 0-5 of 5, mean 3.6: see "
+                             "the module docstring), so '0.9 succeeds every trial' is no longer a property of this "
+                             "experiment and is asked as 'mostly'. This seed: " + text),
+        "reference_terminal_p_is_0.65": (
+            f"structural: the demonstrations' generator draws p_T about P_TERMINAL = {P_TERMINAL}, so the learned "
+            f"reference is 0.65 by construction, not a finding (measured {m['p_reference']['terminal_p']:.3f})"),
+    }
+    for claim in ("p_0.8_mostly_fails", "p_0.9_mostly_succeeds", "success_rises_with_stiffness",
                   "success_counts_0_1_5_of_5", "reference_stiffness_fails_every_trial"):
         if not agrees[claim]:
             notes[claim] = "differs from the book: " + text + (
-                "; the harder object is set at the margin of what 0.8 can cut, so a draw softer than that margin "
-                "is cut and one harder is not" if claim in ("p_0.8_mostly_fails", "success_counts_0_1_5_of_5") else "")
-    for claim in ("spatial_all_cuts_separate", "spatial_cuts_where_aimed", "demonstrations_cut_the_object",
-                  "reference_terminal_p_is_0.65"):
+                "; the harder object is set between what 0.8 and 0.9 cut for a median skill, so this seed's skill "
+                "and the draws of the object decide the trials near that margin"
+                if claim != "success_rises_with_stiffness" else "")
+    for claim in ("spatial_all_cuts_separate", "spatial_cuts_where_aimed", "demonstrations_cut_the_object"):
         if not agrees[claim]:
             spatial = {k: (v["success"], v["cut_position_m"], v["aimed_at_m"]) for k, v in m.items()
                        if k.startswith("spatial_cut_")}
             notes[claim] = (f"differs from the book: spatial cuts (separated, cut at, aimed at) {spatial}; "
-                            f"demonstrations separated {m['demonstrations']['separated']}; reference terminal p "
-                            f"{m['p_reference']['terminal_p']:.3f}")
+                            f"demonstrations separated {m['demonstrations']['separated']}")
     return notes

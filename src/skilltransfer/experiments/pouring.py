@@ -31,8 +31,9 @@ number of basis functions and of Gaussians is not in the book (30 and 10 here).
 
 **Reproduction and generalisation.** The DMP's four joints (the others at the start posture) run for the
 mean demonstrated duration plus :data:`SETTLE_S` through :func:`~skilltransfer.teleop.playback.replay`,
-tracked by :class:`~skilltransfer.control.JointImpedance` with the book's rigid Baxter gains, D = 2√K and
-gravity compensation of the arm alone (the scene tests' controller; the cup's 0.15 kg is unmodelled).
+tracked by :class:`~skilltransfer.control.JointImpedance` with the book's rigid Baxter gains (``RIGID`` of
+:mod:`.plugging`), D = 2√K and gravity compensation of the arm alone (the scene tests' controller; the
+cup's 0.15 kg is unmodelled).
 ``reproduction``: the learned goal, first cup. ``generalised``: the goal moved to the four-joint pour
 posture over the second cup (the demonstrations' mean end tilt and height), scored on the second cup.
 The full run adds ``unmoved_goal`` (the reproduction scored on the second cup), ``goal_sweep_y…`` (the
@@ -41,11 +42,15 @@ default spring K = 150, D = 2√K, to show what the book's soft d1 = 25 costs).
 
 **Claims** (``agrees``): every replayed demonstration pours into the first cup (≥ 80 %, the scene's
 success); the reproduction pours into the first cup (success, ≤ 10 % spilled); it is closer (RMS, on
-the normalised clock) to the demonstrations' mean than the demonstrations are on average; with the
-goal moved every joint comes within :data:`CONVERGED_RAD` of the new goal (rolled out to u = 3) and the
-difference from the reproduction moves monotonically towards the goal shift without overshooting it
-by 5 %; the generalised motion pours into the second cup (success, ≤ 10 % spilled). The last one does
-not hold (see ``notes``): the soft spring has not followed the moved goal when the cup pours.
+the normalised clock) to the demonstrations' mean than the demonstrations are on average; the
+generalised motion pours into the second cup (success, ≤ 10 % spilled). The last one does not hold
+(see ``notes``): the soft spring has not followed the moved goal when the cup pours.
+
+**Structural, not counted** (:data:`STRUCTURAL`, in ``notes``): with the goal moved every joint comes
+within :data:`CONVERGED_RAD` of the new goal (rolled out to u = 3) and the difference from the
+reproduction moves monotonically towards the goal shift without overshooting it by 5 %. Both follow
+from (7.1) being a critically damped linear system whatever was learned, so they are measured and
+asserted by the tests, not counted as the book's claims agreeing.
 """
 
 from __future__ import annotations
@@ -63,6 +68,7 @@ from ..primitives import GMRDMP
 from ..sim.profiles import minimum_jerk
 from ..sim.scenes.pouring import PouringScene
 from ..teleop.playback import Playback, replay
+from .plugging import RIGID
 
 BOOK = {
     "setup": "Baxter; the tutor guides the arm to pour water into a cup on the table (Fig. 7.9), five times; "
@@ -87,8 +93,6 @@ STIFF_SPRING = {"K": 150.0, "D": None}
 """The library's default spring (critically damped), for the full run's comparison only."""
 TAU = 1.0
 """The book's τ_s = 1: the rollout at the demonstrations' own (mean) pace."""
-RIGID = [400.0, 400.0, 300.0, 300.0, 200.0, 200.0, 50.0]
-"""The book's rigid Baxter joint gains, N·m/rad."""
 SETTLE_S = 0.5
 """Time the DMP keeps running (and the arm tracking) after the mean demonstrated duration, s."""
 NOMINAL = {"transport_s": 1.4, "pour_s": 1.8, "hold_s": 0.6, "overlap_s": 0.3, "pre_tilt_deg": 30.0,
@@ -381,8 +385,9 @@ def generalisation_scores(dmp: GMRDMP, new_goal: np.ndarray, window: tuple[float
     return out
 
 
-def _pour_window(geometry: PourGeometry, pours: list[Pour]) -> tuple[float, float]:
-    """Normalised times (u) at which the demonstrations' mean first and last has a tilt within the pour band."""
+def pour_window(geometry: PourGeometry, pours: list[Pour]) -> tuple[float, float]:
+    """When the cup pours: the first and last normalised time (u) at which the demonstrations' mean motion
+    tilts the cup within :data:`POUR_BAND_RAD` (the tilts at which the particles leave)."""
     mean = normalised(pours, 201).mean(axis=0)
     tilts = np.array([geometry.cup(q)[3] for q in geometry.full(mean)])
     inside = np.flatnonzero((tilts >= POUR_BAND_RAD[0]) & (tilts <= POUR_BAND_RAD[1]))
@@ -395,7 +400,7 @@ def _demo_scores(geometry: PourGeometry, pours: list[Pour]) -> dict[str, Any]:
     scores = [pour_scores(geometry, execute(geometry, p.t, p.q4, "first"), cup) for p in pours]
     durations = [float(p.t[-1]) for p in pours]
     ends = [p.params["end_tilt_deg"] for p in pours]
-    start, stop = _pour_window(geometry, pours)
+    start, stop = pour_window(geometry, pours)
     return {"count": float(len(pours)), "duration_min_s": min(durations), "duration_max_s": max(durations),
             "end_tilt_min_deg": min(ends), "end_tilt_max_deg": max(ends),
             "pour_window_start_u": start, "pour_window_end_u": stop,
@@ -428,7 +433,7 @@ def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
     measured["reproduction"] = pour_scores(geometry, execute(geometry, t, reproduced, "first"), cups["first"])
     new_goal = goal_posture(geometry, pours, cups["second"], dmp.goals_[0])
     measured["generalised"] = {**_generalised_pour(geometry, dmp, new_goal, cups["second"]),
-                               **generalisation_scores(dmp, new_goal, _pour_window(geometry, pours))}
+                               **generalisation_scores(dmp, new_goal, pour_window(geometry, pours))}
     if not quick:
         measured["unmoved_goal"] = pour_scores(geometry, execute(geometry, t, reproduced, "second"), cups["second"])
         for y in SWEEP_Y:
@@ -447,11 +452,22 @@ def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
         "demonstrations_pour_into_the_first_cup": m["demonstrations"]["all_succeed"],
         "reproduction_pours_into_the_first_cup": bool(rep["success"] and rep["spilled_fraction"] <= 0.1),
         "reproduction_tracks_the_demonstrations_mean": learned["rms_to_mean_rad"] < learned["demo_spread_rms_rad"],
-        "generalised_joints_converge_to_the_new_goal": gen["converged_at_u"] is not None,
-        "generalised_profile_retained": bool(gen["overshoot_fraction"] < 0.05 and gen["shift_monotone"]),
         "generalised_motion_pours_into_the_second_cup": bool(gen["success"] and gen["spilled_fraction"] <= 0.1),
     }
     return {"measured": measured, "agrees": agrees, "notes": _notes(measured, agrees)}
+
+
+STRUCTURAL = ("generalised_joints_converge_to_the_new_goal", "generalised_profile_retained")
+"""The book's Fig. 7.11 claims about the goal-moved joint curves. (7.1) is a linear, critically damped system
+(d2 = 2√d1) driven by a forcing term that does not depend on the goal, so a moved goal adds to the rollout the
+step response of that spring: it converges to the new goal and moves monotonically towards it without
+overshoot for any learned forcing term. Measured and reported (``notes``), not counted in ``agrees``."""
+
+
+def structural(generalised: dict[str, Any]) -> dict[str, bool]:
+    """The DMP invariants of :data:`STRUCTURAL` on the measured ``generalised`` entry (the tests assert them)."""
+    return {"generalised_joints_converge_to_the_new_goal": generalised["converged_at_u"] is not None,
+            "generalised_profile_retained": bool(generalised["overshoot_fraction"] < 0.05 and generalised["shift_monotone"])}
 
 
 def _notes(m: dict[str, dict[str, Any]], agrees: dict[str, bool]) -> dict[str, str]:
@@ -482,10 +498,16 @@ def _notes(m: dict[str, dict[str, Any]], agrees: dict[str, bool]) -> dict[str, s
             f"lip is on average {gen['lip_offset_pouring_mean_m'] * 100:.1f} cm (at most "
             f"{gen['lip_offset_pouring_max_m'] * 100:.1f} cm) from the second cup's axis (its radius is 4 cm) while "
             f"pouring: {gen['poured_fraction']:.0%} lands in it and {gen['spilled_fraction']:.0%} is spilled{stiff_text}")
-    if not agrees["generalised_profile_retained"]:
-        notes["generalised_profile_retained"] = (
-            f"the difference from the reproduction overshoots the goal shift by {gen['overshoot_fraction']:.1%} "
-            f"(monotone: {gen['shift_monotone']})")
+    holds = structural(gen)
+    facts = {"generalised_joints_converge_to_the_new_goal":
+             f"every joint is within {CONVERGED_RAD} rad of the moved goal from u = {gen['converged_at_u']}",
+             "generalised_profile_retained":
+             f"the difference from the reproduction moves towards the goal shift (monotone: {gen['shift_monotone']}) and "
+             f"overshoots it by {gen['overshoot_fraction']:.1%}; the velocity profiles correlate at least "
+             f"{gen['velocity_correlation_min']:.2f}"}
+    for name in STRUCTURAL:
+        notes[name] = (f"structural: a DMP invariant, not counted as agreement ({'holds' if holds[name] else 'DOES NOT HOLD'}): "
+                       + facts[name])
     if not agrees["reproduction_pours_into_the_first_cup"]:
         rep = m["reproduction"]
         notes["reproduction_pours_into_the_first_cup"] = (

@@ -8,7 +8,7 @@ move (:data:`JOINTS`); the other four joints are held at the scene's start postu
 **Demonstrations** (``N_DEMOS`` = 10, seeded). The tutor's hand, as the Kinect maps it onto the
 robot, goes from the start (10 cm above the table centre) down to ``CLEARANCE_M`` above the table
 (``SEGMENTS_S[0]`` s), sweeps along +y by ``SWEEP_M`` (``SEGMENTS_S[1]`` s) and is held for
-``HOLD_S``; minimum jerk along straight lines (:func:`~skilltransfer.sim.profiles.minimum_jerk`),
+``HOLD_S``; minimum jerk along straight lines (:func:`~skilltransfer.sim.profiles.piecewise_minimum_jerk`),
 converted to S0, S1, E1 by IK on those joints. A person teaching through a Kinect sees the scene but
 not its depth, and stops a push by eye: every demonstration has its own height error of the hand over
 the table (σ ``HEIGHT_SPREAD_M``: about 2 cm too high and the flange passes over the 3 cm board, too
@@ -41,6 +41,15 @@ board's goal (Figs. 4.11–4.12); the fused DMP with τ = 0.5 (Figs. 4.13–4.14
 staying within ``REACH_TOLERANCE_RAD`` of it, counted in steps of the 100-step clock. ``quick`` moves
 the start by ±0.1 rad, the full run by ±0.1 and ±0.2 rad; nothing else differs.
 
+**Claims** (``agrees``) are decided by the arm and the boards in MuJoCo: the pushes (fused, single,
+rescued, to the other board, at τ = 0.5, the board's time off the table), and whether the *arm* —
+not its reference — settles within ``REACH_TOLERANCE_RAD`` of the goal from every moved start and by
+step 50 at τ = 0.5 (:func:`executed_reach`). What the rolled-out DMP itself does from a moved start,
+under a goal change (|r| of the shapes) or at τ = 0.5 (the reach step halves) holds for any fitted DMP
+(:data:`STRUCTURAL`): it is measured and reported in ``notes``, not counted as agreement. A start
+replay that fails, does not settle, presses on top of a board or moves the right one gets a note
+(:func:`start_note`) built from what was measured in that run.
+
 **The book's goal values.** [−0.755, 0.652, 0.664] rad are the book's left-arm S0, S1, E1 at the end
 of its push; mirrored to the right arm (S0 → −S0) with the other joints at our start posture they
 put the flange about 0.26 m *below* our table top, so they cannot be used as such. They are mapped
@@ -62,10 +71,10 @@ from ..data import Demonstration, DemoSet, interpolate_rows
 from ..primitives import DMP
 from ..robots import position_ik_on_joints
 from ..sim import Simulation
-from ..sim.profiles import minimum_jerk
+from ..sim.profiles import piecewise_minimum_jerk
 from ..sim.rollout import Rollout
 from ..sim.rollout import run as run_controller
-from ..sim.scenes.push_off import PushOffScene
+from ..sim.scenes.push_off import SIDES, PushOffScene
 from .block_pushing_elm import JOINT_INDEX, K_RMAX
 
 BOOK = {
@@ -109,15 +118,15 @@ REACH_TOLERANCE_RAD = 0.01
 """A joint has reached its goal when it stays within this of it, rad (0.6°)."""
 EDGE_TRAVEL_M = 0.07
 """How far a board must move along y before its centre passes the table's edge, m."""
+PRESS_N, ON_BOARD_M = 5.0, 0.02
+"""The flange is pressing on top of a board when the contact pushes it up by more than this (N) while it is
+more than this above the table (m; the boards are 3 cm thick, a flange on the table is below 1 cm)."""
 
 
 # ---- demonstrations ---------------------------------------------------------------------------------------
 def hand_path(scene: PushOffScene, t: np.ndarray, ends: np.ndarray, low: np.ndarray, end: np.ndarray) -> np.ndarray:
     """The hand's path (T, 3), m: start → ``low`` by ``ends[0]`` s → ``end`` by ``ends[1]`` s (straight, minimum jerk)."""
-    first = minimum_jerk(t / ends[0])[:, None]
-    second = minimum_jerk((t - ends[0]) / (ends[1] - ends[0]))[:, None]
-    start = scene.start_position
-    return np.where((t < ends[0])[:, None], start + first * (low - start), low + second * (end - low))
+    return piecewise_minimum_jerk([scene.start_position, low, end], [ends[0], ends[1] - ends[0]], t)
 
 
 def three_joint_path(scene: PushOffScene, x: np.ndarray) -> np.ndarray:
@@ -194,8 +203,9 @@ class JointReference:
         return Reference(q=self.q[k], qd=self.qd[k])
 
 
-def execute(scene: PushOffScene, reference: JointReference, duration: float, start_q3=None) -> dict[str, Any]:
-    """Run a joint reference on the arm; the scene's verdict and when the target board left the table."""
+def execute(scene: PushOffScene, reference: JointReference, duration: float, start_q3=None, goal=None) -> dict[str, Any]:
+    """Run a joint reference on the arm; the scene's verdict, when the target board left the table and (with
+    ``goal``, S0/S1/E1 rad) when the arm itself reached it."""
     arm = scene.arms[scene.primary]
     sim = Simulation(scene)
     q0 = scene.start_q.copy()
@@ -211,16 +221,38 @@ def execute(scene: PushOffScene, reference: JointReference, duration: float, sta
             off["t"] = float(sim_.t)
 
     rollout = run_controller(sim, controller, reference, duration, reset=False, callback=watch)
-    return score_run(rollout, reference, off["t"], scene.table.z)
+    out = score_run(rollout, reference, off["t"], scene)
+    if goal is not None:
+        out.update(executed_reach(rollout, np.asarray(goal, dtype=float)))
+    return out
 
 
-def score_run(rollout: Rollout, reference: JointReference, off_time: float, table_z: float) -> dict[str, Any]:
+def executed_reach(rollout: Rollout, goal: np.ndarray) -> dict[str, Any]:
+    """When the arm in MuJoCo (not its reference) reached ``goal`` (S0, S1, E1, rad): the first step of the
+    100-step clock (extended over the run) from which all three joints stay within ``REACH_TOLERANCE_RAD`` of
+    it (None if they are not there to the end), and their largest distance from it at the end (rad)."""
+    t = rollout.t - rollout.t[0]
+    dt = CLOCK_S / (N_STEPS - 1)
+    steps = np.arange(int(t[-1] / dt + 1e-9) + 1)
+    q = rollout.q[np.minimum(np.searchsorted(t, steps * dt - 1e-9), t.size - 1)][:, JOINT_INDEX]
+    outside = np.flatnonzero(np.any(np.abs(q - goal) > REACH_TOLERANCE_RAD, axis=1))
+    k = 0 if outside.size == 0 else int(outside[-1]) + 1
+    return {"executed_reach_step": None if k >= steps.size else k,
+            "executed_goal_error_rad": float(np.abs(rollout.q[-1, JOINT_INDEX] - goal).max())}
+
+
+def score_run(rollout: Rollout, reference: JointReference, off_time: float, scene: PushOffScene) -> dict[str, Any]:
     """The measured numbers of one run: the scene's verdict, board displacements (m), when the target board
-    left the table (s, None if it did not), the flange's lowest height above the table (m), S0/S1/E1
-    tracking RMS (rad) and torque saturations."""
+    left the table (s, None if it did not), the flange's lowest height above the table (m), how long the
+    flange pressed (> ``PRESS_N`` upwards) at more than ``ON_BOARD_M`` above the table, i.e. on top of the
+    left (+y of the table's centre) or the right board (s), S0/S1/E1 tracking RMS (rad) and torque saturations."""
     m = rollout.metrics
     planned = np.array([reference(t - rollout.t[0]).q for t in rollout.t[::10]])
     error = rollout.q[::10] - planned
+    table_z = scene.table.z
+    on_board = (rollout.wrench[:, 2] > PRESS_N) & (rollout.x[:, 2] - table_z > ON_BOARD_M)
+    left_side = rollout.x[:, 1] > scene.start_position[1]
+    dt = float(rollout.t[1] - rollout.t[0])
     return {
         "success": bool(rollout.success),
         "left_off": bool(m["left_off"]),
@@ -229,6 +261,8 @@ def score_run(rollout: Rollout, reference: JointReference, off_time: float, tabl
         "right_displacement_m": float(m["right_displacement_m"]),
         "target_off_time_s": None if np.isnan(off_time) else float(off_time),
         "lowest_flange_above_table_m": float(rollout.x[:, 2].min() - table_z),
+        "pressed_on_left_board_s": float((on_board & left_side).sum() * dt),
+        "pressed_on_right_board_s": float((on_board & ~left_side).sum() * dt),
         "tracking_rms_rad": float(np.sqrt(np.mean(error[:, JOINT_INDEX] ** 2))),
         "saturation_count": int(rollout.saturation_count),
     }
@@ -267,7 +301,7 @@ def replay(scene: PushOffScene, dmp: DMP, start=None, goal=None, tau: float = 1.
     duration = motion + SETTLE_S
     times = np.arange(0.0, duration + 0.0005, 0.001)
     traj = dmp.rollout(t=times, start=start, goal=goal, tau=tau)
-    out = execute(scene, JointReference(scene, times, traj.x, traj.xd), duration, sim_start)
+    out = execute(scene, JointReference(scene, times, traj.x, traj.xd), duration, sim_start, traj.meta["goal"])
     out["final_goal_error_rad"] = float(np.abs(traj.x[-1] - np.asarray(traj.meta["goal"])).max())
     return out
 
@@ -329,14 +363,20 @@ def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
     }
     # start modulation (Fig. 4.10): S0's start moved; the DMP's convergence, and the replay from there
     offsets = START_OFFSETS_RAD if quick else FULL_START_OFFSETS_RAD
+    arm = scene.arms[scene.primary]
+    inner_edge = {"left": float(scene.positions["left"][1] - scene.object_half_size[1]),
+                  "right": float(scene.positions["right"][1] + scene.object_half_size[1])}
     for offset in offsets:
         s = start + [offset, 0.0, 0.0]
         traj = fused.rollout(t=np.linspace(0.0, 2.0 * CLOCK_S, 2 * N_STEPS), start=s)
         away = np.sign(goal[0] - s[0]) * (traj.x[:, 0] - goal[0])
+        q0 = scene.start_q.copy()
+        q0[JOINT_INDEX] = s
         entry = {"final_goal_error_rad": float(np.abs(traj.x[-1] - goal).max()),
-                 "s0_overshoot_rad": float(max(0.0, away.max())), "reach_step": reach_step(fused, start=s)}
-        entry.update({f"replay_{k}": v for k, v in replay(scene, fused, start=s, sim_start=s).items()
-                      if k in ("success", "left_displacement_m")})
+                 "s0_overshoot_rad": float(max(0.0, away.max())), "reach_step": reach_step(fused, start=s),
+                 "start_flange_past_left_board_edge_m": float(arm.fk(q0)[1, 3] - inner_edge["left"]),
+                 "start_flange_past_right_board_edge_m": float(inner_edge["right"] - arm.fk(q0)[1, 3])}
+        entry.update({f"replay_{k}": v for k, v in replay(scene, fused, start=s, sim_start=s).items()})
         measured[f"start_s0_{offset:+.1f}"] = entry
     # the goal on the other board (Figs. 4.11–4.12)
     new_goal = goal_of(scene, -1.0, goal)
@@ -353,24 +393,89 @@ def run(seed: int = 0, quick: bool = False) -> dict[str, Any]:
     return {"measured": measured, "agrees": agrees, "notes": _notes(m, agrees, offsets)}
 
 
+STRUCTURAL = ("start_modulation_stable", "new_goal_reached_shape_kept", "tau_half_halves_the_steps")
+"""Properties of the rolled-out DMP that hold for any fitted DMP (a linear, critically damped system with a
+forcing term that vanishes with the phase): convergence from any start, the Ijspeert goal change scaling the
+shape (|r| = 1), time scaling by τ. They are measured and reported (``notes``), not counted in ``agrees``."""
+
+
+def structural(m: dict[str, Any], offsets) -> dict[str, bool]:
+    """The DMP invariants of :data:`STRUCTURAL`, checked on the rollouts (the experiment's tests assert them)."""
+    r1, r2 = m["fused"]["reach_step"], m["tau_0.5"]["reach_step"]
+    return {
+        "start_modulation_stable": all(m[f"start_s0_{o:+.1f}"]["final_goal_error_rad"] < REACH_TOLERANCE_RAD
+                                       and m[f"start_s0_{o:+.1f}"]["reach_step"] is not None for o in offsets),
+        "new_goal_reached_shape_kept": m["new_goal"]["reach_step"] is not None
+        and min(m["new_goal"]["shape_correlation"]) > 0.95,
+        "tau_half_halves_the_steps": r1 is not None and r2 is not None and abs(r2 / r1 - 0.5) <= 0.05,
+    }
+
+
 def _claims(m: dict[str, Any], offsets) -> dict[str, bool]:
+    """The book's claims, each decided by the arm and boards in MuJoCo."""
     fused, fast, single = m["fused"], m["tau_0.5"], m["single"]
     t1, t2 = fused["target_off_time_s"], fast["target_off_time_s"]
-    r1, r2 = fused["reach_step"], fast["reach_step"]
+    r2 = fast["executed_reach_step"]
     return {
         "fused_dmp_pushes_left_board_off": fused["success"],
         "most_single_dmps_fail": single["failures"] > N_DEMOS // 2,
         "single_dmp_failures_6_of_10": abs(single["failures"] - BOOK["single_failures"]) <= 1,
         "failed_single_dmps_succeed_with_a_modulated_goal": single["failed_rescued_by_fused_goal"] == single["failures"],
-        "start_modulation_stable": all(m[f"start_s0_{o:+.1f}"]["final_goal_error_rad"] < REACH_TOLERANCE_RAD
-                                       and m[f"start_s0_{o:+.1f}"]["reach_step"] is not None for o in offsets),
-        "new_goal_reached_shape_kept": m["new_goal"]["reach_step"] is not None
-        and min(m["new_goal"]["shape_correlation"]) > 0.95,
+        "start_modulated_arm_settles_at_goal": all(m[f"start_s0_{o:+.1f}"]["replay_executed_reach_step"] is not None
+                                                   for o in offsets),
         "new_goal_pushes_other_board": m["new_goal"]["success"],
-        "tau_half_reaches_goal_by_step_50": r2 is not None and r2 <= BOOK["tau_goal_step"],
-        "tau_half_halves_the_steps": r1 is not None and r2 is not None and abs(r2 / r1 - 0.5) <= 0.05,
+        "tau_half_arm_reaches_goal_by_step_50": r2 is not None and r2 <= BOOK["tau_goal_step"],
         "tau_half_task_twice_as_fast": fast["success"] and t1 is not None and t2 is not None and abs(t2 / t1 - 0.5) <= 0.1,
     }
+
+
+def pressed(run: dict[str, Any]) -> str:
+    """"The flange came down on …" if a run (:func:`score_run`) pressed on top of a board for more than 0.1 s, else ""."""
+    sides = [f"the {side} board for {run[f'pressed_on_{side}_board_s']:.1f} s" for side in SIDES
+             if run[f"pressed_on_{side}_board_s"] > 0.1]
+    return f"the flange came down on {' and '.join(sides)}, pressing on top of it" if sides else ""
+
+
+def why_it_failed(run: dict[str, Any]) -> str:
+    """What the measurements of a failed push (:func:`score_run`) show went wrong, in words."""
+    reasons = [pressed(run)] if pressed(run) else []
+    if not reasons and run["lowest_flange_above_table_m"] > ON_BOARD_M:
+        reasons.append(f"the flange passed over the board (at least {100 * run['lowest_flange_above_table_m']:.1f} cm "
+                       "above the table)")
+    if not run["left_off"] and run["left_displacement_m"] < EDGE_TRAVEL_M:
+        reasons.append(f"the left board moved {100 * run['left_displacement_m']:.1f} cm (its centre passes the edge "
+                       f"after {100 * EDGE_TRAVEL_M:.0f} cm)")
+    elif not run["left_off"]:
+        reasons.append(f"the left board moved {100 * run['left_displacement_m']:.1f} cm but stayed on the table")
+    if run["right_off"]:
+        reasons.append("the right board went off too")
+    return "; ".join(reasons) or (f"the scene's verdict: left off {run['left_off']}, right off {run['right_off']}")
+
+
+def start_note(entry: dict[str, Any]) -> str | None:
+    """What happened in a start-modulation replay (a ``start_s0_…`` entry) that failed, did not settle at the
+    goal, pressed on a board or moved the right one by more than 1 cm, from its measurements; None if it
+    pushed the board off cleanly and settled."""
+    run = {k[len("replay_"):]: v for k, v in entry.items() if k.startswith("replay_")}
+    clean = run["success"] and run["executed_reach_step"] is not None and not pressed(run) \
+        and run["right_displacement_m"] <= 0.01
+    if clean:
+        return None
+    side = max(SIDES, key=lambda k: entry[f"start_flange_past_{k}_board_edge_m"])
+    edge = entry[f"start_flange_past_{side}_board_edge_m"]
+    where = (f"the flange's centre starts {100 * edge:.1f} cm past the {side} board's inner edge, over the board"
+             if edge > 0 else f"the flange's centre starts {100 * -edge:.1f} cm short of the {side} board's inner edge")
+    if run["success"]:
+        extra = [pressed(run)] if pressed(run) else []
+        if run["right_displacement_m"] > 0.01:
+            extra.append(f"the right board moved {100 * run['right_displacement_m']:.1f} cm")
+        outcome = "the push succeeds" + (" (" + "; ".join(extra) + ")" if extra else "")
+    else:
+        outcome = "the push fails: " + why_it_failed(run)
+    settle = (f"the arm settles at the goal from step {run['executed_reach_step']}" if run["executed_reach_step"] is not None
+              else f"the arm ends {run['executed_goal_error_rad']:.3f} rad from the goal")
+    return (f"the DMP's rollout converges to the goal from this start (error {entry['final_goal_error_rad']:.4f} rad); "
+            f"in MuJoCo {where}; {outcome}; {settle} (the book shows the joint curves only)")
 
 
 def _notes(m: dict[str, Any], agrees: dict[str, bool], offsets) -> dict[str, str]:
@@ -382,10 +487,24 @@ def _notes(m: dict[str, Any], agrees: dict[str, bool], offsets) -> dict[str, str
                        f"{np.round(m['new_goal']['new_goal_rad'], 3).tolist()} (right board), a change of "
                        f"{np.round(m['new_goal']['goal_change_rad'], 3).tolist()} rad against the book's "
                        f"{np.round(m['new_goal']['book_goal_change_rad'], 3).tolist()} (mostly S0 in both)",
-        "reach_steps": f"with tau = 1 the fused DMP stays within {REACH_TOLERANCE_RAD} rad of its goal from step "
-                       f"{fused['reach_step']} (the recordings end with the tutor's {HOLD_S} s hold), with tau = 0.5 "
-                       f"from step {fast['reach_step']}",
+        "reach_steps": f"the arm in MuJoCo stays within {REACH_TOLERANCE_RAD} rad of the goal from step "
+                       f"{fused['executed_reach_step']} with tau = 1 and {fast['executed_reach_step']} with tau = 0.5 "
+                       f"(the DMP's rollout: {fused['reach_step']} and {fast['reach_step']}); the recordings end with "
+                       f"the tutor's {HOLD_S} s hold, so the goal is reached before step 100",
     }
+    holds = structural(m, offsets)
+    starts = "; ".join(f"S0 start {o:+.1f} rad: goal error {m[f'start_s0_{o:+.1f}']['final_goal_error_rad']:.4f} rad, "
+                       f"reached at step {m[f'start_s0_{o:+.1f}']['reach_step']}" for o in offsets)
+    facts = {
+        "start_modulation_stable": f"the rollout converges from every moved start ({starts})",
+        "new_goal_reached_shape_kept": f"the rollout to the new goal reaches it at step {m['new_goal']['reach_step']}, "
+                                       f"|r| of the shapes {np.round(m['new_goal']['shape_correlation'], 3).tolist()}",
+        "tau_half_halves_the_steps": f"the rollout reaches its goal at step {fast['reach_step']} with tau 0.5, "
+                                     f"{fused['reach_step']} with 1",
+    }
+    for name in STRUCTURAL:
+        notes[name] = (f"structural: a DMP invariant, not counted as agreement ({'holds' if holds[name] else 'DOES NOT HOLD'}): "
+                       + facts[name])
     if not agrees["single_dmp_failures_6_of_10"]:
         notes["single_dmp_failures_6_of_10"] = (
             f"{single['failures']} of the 10 single-demonstration DMPs fail for this seed (the book: 6); the count is a "
@@ -397,31 +516,29 @@ def _notes(m: dict[str, Any], agrees: dict[str, bool], offsets) -> dict[str, str
             "is moved to the fused one: the Ijspeert DMP scales a demonstration's path about its start, so a path that "
             "ran too high all along is lowered only in proportion to the goal's change")
     for offset in offsets:
-        entry = m[f"start_s0_{offset:+.1f}"]
-        if not entry["replay_success"]:
-            notes[f"start_s0_{offset:+.1f}"] = (
-                f"the DMP still converges to the goal from this start (error {entry['final_goal_error_rad']:.4f} rad), "
-                "but the replay fails: S0 moved by this much puts the flange over the left board's inner edge at the "
-                "start, and it comes down on the board (the book shows the joint curves only)")
+        note = start_note(m[f"start_s0_{offset:+.1f}"])
+        if note is not None:
+            notes[f"start_s0_{offset:+.1f}"] = note
     if fast["saturation_count"]:
         notes["tau_0.5_saturation"] = (f"at twice the speed {fast['saturation_count']} torque samples hit Baxter's limits "
-                                       f"(tracking RMS {fast['tracking_rms_rad']:.4f} rad); the push still succeeds")
-    for claim in ("fused_dmp_pushes_left_board_off", "new_goal_pushes_other_board", "tau_half_task_twice_as_fast"):
+                                       f"(tracking RMS {fast['tracking_rms_rad']:.4f} rad); the push "
+                                       + ("still succeeds" if fast["success"] else "fails: " + why_it_failed(fast)))
+    runs = {"fused_dmp_pushes_left_board_off": fused, "new_goal_pushes_other_board": m["new_goal"],
+            "tau_half_task_twice_as_fast": fast}
+    for claim, run_ in runs.items():
         if not agrees[claim]:
-            run_ = {"fused_dmp_pushes_left_board_off": fused, "new_goal_pushes_other_board": m["new_goal"],
-                    "tau_half_task_twice_as_fast": fast}[claim]
-            notes[claim] = ("differs from the book: " + ", ".join(f"{k} = {v}" for k, v in run_.items()
-                                                                  if not isinstance(v, list)))
+            notes[claim] = ("differs from the book: " + (why_it_failed(run_) + "; " if not run_["success"] else "")
+                            + ", ".join(f"{k} = {v}" for k, v in run_.items() if not isinstance(v, list)))
     details = {
         "most_single_dmps_fail": f"{single['failures']} of {N_DEMOS} single-demonstration DMPs fail",
-        "start_modulation_stable": "; ".join(f"S0 start {o:+.1f} rad: goal error {m[f'start_s0_{o:+.1f}']['final_goal_error_rad']:.4f} "
-                                             f"rad, reached at step {m[f'start_s0_{o:+.1f}']['reach_step']}" for o in offsets),
-        "new_goal_reached_shape_kept": f"reached at step {m['new_goal']['reach_step']}, |r| of the shapes "
-                                       f"{np.round(m['new_goal']['shape_correlation'], 3).tolist()}",
-        "tau_half_reaches_goal_by_step_50": f"goal reached at step {fast['reach_step']} with tau 0.5, {fused['reach_step']} with 1",
-        "tau_half_halves_the_steps": f"goal reached at step {fast['reach_step']} with tau 0.5, {fused['reach_step']} with 1",
+        "start_modulated_arm_settles_at_goal": "from S0's start moved by "
+        + ", ".join(f"{o:+.1f}" for o in offsets if m[f"start_s0_{o:+.1f}"]["replay_executed_reach_step"] is None)
+        + " rad the arm in MuJoCo does not settle at the goal (see its start_s0 note); the rollout itself converges "
+          "from every start (structural)",
+        "tau_half_arm_reaches_goal_by_step_50": f"the arm reaches the goal at step {fast['executed_reach_step']} with "
+                                                f"tau 0.5, {fused['executed_reach_step']} with 1",
     }
-    for claim, holds in agrees.items():
-        if not holds and claim not in notes:
+    for claim, holds_ in agrees.items():
+        if not holds_ and claim not in notes:
             notes[claim] = "differs from the book: " + details[claim]
     return notes
