@@ -9,7 +9,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 PAGES = ["README.md", "docs/primitives.md", "docs/emg.md", "docs/data.md", "docs/robots.md", "docs/sim.md",
          "docs/control.md", "docs/segmentation.md",
          "docs/hsmm.md", "docs/teleoperation.md", "docs/skills.md", "docs/pipeline.md", "docs/scale.md",
-         "docs/streaming.md"]
+         "docs/streaming.md", "docs/library.md"]
 
 
 def _blocks():

@@ -443,7 +443,7 @@ def shell(
         raise typer.Exit(1)
 
 
-from . import cli_demo, cli_skills  # noqa: E402,F401 - register demo, learn, generalize, reproduce on app
+from . import cli_demo, cli_library, cli_skills  # noqa: E402,F401 - register demo, library, learn, generalize, reproduce on app
 
 
 def main() -> None:
