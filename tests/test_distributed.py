@@ -70,3 +70,15 @@ def test_bad_backends_and_grids_are_named():
         sweep(_noisy_mean, {})
     with pytest.raises(ValueError, match="demosets"):
         learn_many({}, "dmp")
+
+
+def test_progress_is_reported_as_each_chain_finishes_not_at_the_end():
+    import time
+
+    rng = np.random.default_rng(1)
+    seqs, *_ = ar_hmm_sequences(rng, [[0, 1], [1, 0]], n_dims=2, n_samples=100)
+    calls = []
+    BPARHMM(n_iter=30, n_chains=3, n_jobs=1, random_state=0).fit(seqs, progress=lambda d, n: calls.append((d, n, time.perf_counter())))
+    assert [(d, n) for d, n, _ in calls] == [(1, 3), (2, 3), (3, 3)]
+    gaps = np.diff([stamp for *_, stamp in calls])
+    assert np.all(gaps > 1e-3)  # one call per finished chain (each takes tens of ms), not all at the end

@@ -180,8 +180,8 @@ def add_command(
     with _opened(library) as lib:
         if name is not None and len(skills) != 1:
             raise ValueError(f"--name: renames one skill; {len(skills)} files were given")
-        for path in skills:
-            skill = load_skill(path)
+        loaded = [load_skill(path) for path in skills]  # every file read before the library changes
+        for path, skill in zip(skills, loaded):
             if name is not None:
                 skill = replace(skill, name=name)
             before = lib.versions(skill.name)

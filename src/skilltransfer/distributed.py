@@ -40,23 +40,38 @@ def _apply(fn: Callable[[Any], Any], item: Any) -> Any:
     return fn(item)
 
 
-def run_jobs(fn: Callable[[Any], Any], items: Iterable[Any], backend: str = "local", n_jobs: int | None = None) -> list[Any]:
+def run_jobs(fn: Callable[[Any], Any], items: Iterable[Any], backend: str = "local", n_jobs: int | None = None,
+             on_result: Callable[[int, Any], None] | None = None) -> list[Any]:
     """``[fn(item) for item in items]``, in the items' order, on ``backend``.
 
     ``fn`` must be picklable (a module-level function or a ``functools.partial`` of one). ``n_jobs``
     (local only): worker processes, default one per core, at most one per item; 1 runs in this process.
+    ``on_result(i, result)`` is called as each result arrives, in the items' order (a progress bar).
     """
     backend = choice(backend, "backend", BACKENDS)
     items = list(items)
+    results: list[Any] = []
+
+    def arrived(result: Any) -> None:
+        if on_result is not None:
+            on_result(len(results), result)
+        results.append(result)
+
     if backend == "ray":
         ray = _ray()
         remote = ray.remote(_apply)  # a module function: fn may be a partial or a callable object
-        return ray.get([remote.remote(fn, item) for item in items])
+        for ref in [remote.remote(fn, item) for item in items]:
+            arrived(ray.get(ref))
+        return results
     workers = min(len(items), os.cpu_count() or 1) if n_jobs is None else positive_int(n_jobs, "n_jobs")
     if workers <= 1 or len(items) <= 1:
-        return [fn(item) for item in items]
+        for item in items:
+            arrived(fn(item))
+        return results
     with ProcessPoolExecutor(max_workers=min(workers, len(items))) as pool:
-        return list(pool.map(fn, items))
+        for result in pool.map(fn, items):
+            arrived(result)
+    return results
 
 
 def sweep(fn: Callable[..., Any], grid: Mapping[str, Iterable[Any]], backend: str = "local",

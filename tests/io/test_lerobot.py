@@ -241,10 +241,9 @@ def test_the_writer_refuses_what_lerobot_cannot_hold(tmp_path):
         lerobot.write(demos, tmp_path / "a", dtype="float16")
     with pytest.raises(ValueError, match="fields: each field needs its own column"):
         lerobot.write(demos, tmp_path / "a", fields={"x": "observation.state"})
-    late = replace(demos[0], t=1e9 + np.arange(25) / 50.0)
-    with pytest.raises(ValueError, match="time stamps collide as float32; write with dtype='float64'"):
-        lerobot.write(late, tmp_path / "a")
-    assert not (tmp_path / "a").exists()
+    late = replace(demos[0], t=1e9 + np.arange(25) / 50.0)  # written from 0, its start kept: no float32 collision
+    lerobot.write(late, tmp_path / "a")
+    np.testing.assert_allclose(lerobot.read(tmp_path / "a")[0].t, late.t, rtol=0, atol=1e-6)
     mine = tmp_path / "mine"
     write_lerobot_dataset(mine)
     with pytest.raises(FileExistsError):
@@ -274,3 +273,16 @@ def test_without_pyarrow_the_error_names_the_extra(tmp_path, monkeypatch):
         st.load(tmp_path / "ds")
     with pytest.raises(ModuleNotFoundError, match=r"skilltransfer\[lerobot\]"):
         st.save(_demoset(), tmp_path / "out", format="lerobot")
+
+
+def test_a_clock_that_starts_late_round_trips_and_is_written_from_zero(tmp_path):
+    pa = pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    t = 5000.0 + np.arange(90) / 30.0  # e.g. an LSL or bag clock: float32 steps there are 0.5 ms
+    demo = st.Demonstration(t=t, q=np.column_stack([np.sin(t), np.cos(t)]), name="late")
+    st.save(st.DemoSet([demo]), tmp_path / "late", format="lerobot")
+    stamps = pq.read_table(tmp_path / "late" / "data" / "chunk-000" / "episode_000000.parquet")["timestamp"]
+    assert stamps.type == pa.float32() and stamps[0].as_py() == 0.0  # LeRobot's convention: frame_index / fps
+    back = st.load(tmp_path / "late")[0]
+    np.testing.assert_allclose(back.t, t, atol=1e-4)

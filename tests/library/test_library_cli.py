@@ -116,3 +116,12 @@ def test_check_reports_a_damaged_file_with_exit_code_1(tmp_path, files):
 def test_every_command_has_help_with_examples(command):
     result = runner.invoke(app, ["library", command, "--help"])
     assert result.exit_code == 0 and "Examples" in result.stdout and f"skilltransfer library {command}" in result.stdout
+
+
+def test_add_with_a_bad_file_among_good_ones_stores_none(tmp_path, files):
+    wood, box = files
+    bad = tmp_path / "bad.npz"
+    bad.write_text("not a skill")
+    line = _error("library", "add", wood, box, bad, "-L", tmp_path / "lib")
+    assert "bad.npz" in line
+    assert Library(tmp_path / "lib").list() == []  # nothing half-added before the error

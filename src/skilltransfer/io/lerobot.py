@@ -425,10 +425,13 @@ def _read_episode(pa, pc, pq, root: Path, info: dict, record: dict, mapping: dic
         raise file_error(root, f"{where}: none of the mapped columns {[c for c, _ in mapping.values()]} is there; the "
                                f"columns are {sorted(columns)}: map them with fields={{'q': 'observation.state'}}")
     stored = record.get(_MARKER) if ours else None
+    if isinstance(stored, dict) and isinstance(stored.get("t0"), (int, float)):
+        arrays["t"] = arrays["t"].astype(np.float64) + float(stored["t0"])  # the recorded clock's start
     header = _episode_header(stored, index, record, tasks, names_of, arrays, root)
     if units:
         header["meta"] = dict(header["meta"], units={**header["meta"].get("units", {}), **dict(units)})
-    return demonstration_from_parts(arrays, header, root), columns - used - set(BOOKKEEPING)
+    videos = {k for k, f in features.items() if isinstance(f, dict) and f.get("dtype") in ("video", "image")}
+    return demonstration_from_parts(arrays, header, root), (columns | videos) - used - set(BOOKKEEPING)
 
 
 def _episode_header(stored: Any, index: int, record: dict, tasks: dict, names_of: dict, arrays: dict, root: Path) -> dict:
@@ -554,9 +557,12 @@ def write(obj: Any, path: str | Path, *, fields: Mapping[str, str | None] | None
         episodes, stats, offset = [], [], 0
         for i, demo in enumerate(demos):
             n = demo.n_samples
-            t = _cast(demo.t, dtype, f"{demo.name}: t")
-            if np.any(np.diff(t) <= 0):
-                raise ValueError(f"{demo.name}: t: time stamps collide as {dtype}; write with dtype='float64'")
+            # LeRobot's timestamp counts from 0 in every episode (frame_index / fps); the clock's start is
+            # kept in the episode's skilltransfer entry. Counting from a late start in float32 would drift.
+            t = _cast(demo.t - demo.t[0], dtype, f"{demo.name}: t")
+            if n > 1 and np.max(np.abs(np.diff(t.astype(np.float64)) - 1.0 / rate_out)) > TOLERANCE_S:
+                raise ValueError(f"{demo.name}: t: as {dtype} the time stamps are more than {TOLERANCE_S:g} s off "
+                                 f"the {rate_out:g} Hz grid LeRobot checks; write with dtype='float64'")
             blocks = {column: _cast(getattr(demo, field), dtype, f"{demo.name}: {field}") for field, column in mapping.items()}
             if action is not None:
                 blocks["action"] = _cast(getattr(demo, action), dtype, f"{demo.name}: {action}")
@@ -570,7 +576,7 @@ def write(obj: Any, path: str | Path, *, fields: Mapping[str, str | None] | None
             file.parent.mkdir(parents=True, exist_ok=True)
             pq.write_table(pa.table(columns), file)
             episodes.append({"episode_index": i, "tasks": [task_of[i]], "length": n,
-                             _MARKER: {"name": demo.name, "score": demo.score, "meta": demo.meta,
+                             _MARKER: {"name": demo.name, "score": demo.score, "meta": demo.meta, "t0": float(demo.t[0]),
                                        "columns": {k: list(v) for k, v in demo.columns.items()}}})
             numeric = {**blocks, "timestamp": t[:, None], **{k: v[:, None].astype(np.float64) for k, v in ints.items()}}
             stats.append({"episode_index": i, "stats": {k: _stats(np.asarray(v, dtype=np.float64)) for k, v in numeric.items()}})

@@ -179,7 +179,12 @@ class BPARHMM(Model):
 
         if self.executor is not None:
             return collect(self.executor.map(job, seeds))
-        return collect(run_jobs(job, seeds, self.backend, self.n_jobs))
+
+        def arrived(i: int, _result: dict) -> None:
+            if progress is not None:
+                progress(i + 1, len(seeds))
+
+        return run_jobs(job, seeds, self.backend, self.n_jobs, on_result=arrived)
 
     def fit(self, sequences, progress: Callable[[int, int], None] | None = None) -> BPARHMM:
         """Sample the posterior of every chain on ``sequences`` and keep the best chain's last sample.

@@ -205,7 +205,11 @@ class StiffnessChain:
         return self._finish(t, env, endpoint)
 
     def offline(self, raw, stamps=None) -> ChainOutput:
-        """The same chain on a whole recording ``raw`` (N, C) with the offline forms; stamps default to i / rate."""
+        """The same chain on a whole recording ``raw`` (N, C) with the offline forms; stamps default to i / rate.
+
+        Equal to the online output only while the Jacobian was fixed: every sample is mapped with the
+        chain's latest one.
+        """
         x = validate_samples(raw, "raw", None)
         t = np.arange(x.shape[0]) / self.rate_hz if stamps is None else np.asarray(stamps, dtype=np.float64)
         env = envelope(x, self.rate_hz, **self.envelope_options)

@@ -20,6 +20,7 @@ Demonstration needs motion, so a recording needs an ``x`` or ``q`` stream beside
 
 from __future__ import annotations
 
+import warnings
 from itertools import pairwise
 from pathlib import Path
 
@@ -50,6 +51,9 @@ def _check_target(path: Path) -> None:
         if not ours:
             raise FileExistsError(f"{path}: exists and is not a skilltransfer HDF5 file; refusing to overwrite it")
 
+
+RATE_WARNING = 1e-3
+"""A run whose sEMG stamps give a rate off the nominal one by more than this fraction is warned about."""
 
 class StreamRecorder:
     """Keeps a live session's streams and writes them as a DemoSet to an HDF5 file at :meth:`save`.
@@ -135,6 +139,9 @@ class StreamRecorder:
         runs, skipped, demos = self.runs(), [], []
         for index, (a, b) in enumerate(runs):
             t = (emg.stamps[a] - origin) + np.arange(b - a) / rate
+            # Other streams are read at the sEMG samples' real stamps, so row k holds what was measured
+            # with sEMG sample k even when the amplifier's clock runs off its nominal rate.
+            at = emg.stamps[a:b] - origin
             window = (emg.stamps[a] - 0.5 / rate, emg.stamps[b - 1] + 0.5 / rate)
             fields, signals = {}, {}
             for field, chunk in others.items():
@@ -144,7 +151,7 @@ class StreamRecorder:
                         signals[field] = Signal(chunk.data[inside], self.streams[field]["rate_hz"],
                                                 float(chunk.stamps[inside][0] - origin), self.streams[field]["channels"])
                 else:
-                    fields[field] = np.column_stack([np.interp(t, chunk.stamps - origin, column)
+                    fields[field] = np.column_stack([np.interp(at, chunk.stamps - origin, column)
                                                      for column in chunk.data.T])
             missing = [f for f in others if f in SIGNAL_FIELDS and f not in signals]
             if b - a < 2 or missing:
@@ -152,8 +159,13 @@ class StreamRecorder:
                                 "reason": "a single sample" if b - a < 2 else f"no {missing} samples inside"})
                 continue
             units = {**self.meta.get("units", {}), "stiffness": self.chain.get("unit", "")}
+            measured = (b - a - 1) / float(emg.stamps[b - 1] - emg.stamps[a]) if b - a > 1 else rate
+            if abs(measured - rate) > RATE_WARNING * rate:
+                warnings.warn(f"recording: run {index}: the sEMG stamps give {measured:.3f} Hz, not the stream's "
+                              f"nominal {rate:g} Hz; t and the sEMG Signal use the nominal rate, the other fields the "
+                              "real stamps (meta['measured_rate_hz'])", stacklevel=2)
             meta = {**self.meta, "units": units, "run": index, "first_stamp_s": float(emg.stamps[a]),
-                    "last_stamp_s": float(emg.stamps[b - 1])}
+                    "last_stamp_s": float(emg.stamps[b - 1]), "measured_rate_hz": float(measured)}
             columns = {field: self.streams[field]["channels"] for field in fields}
             demos.append(Demonstration(
                 t=t, stiffness=stiffness[a:b], emg=Signal(emg.data[a:b], rate, float(t[0]), self.streams["emg"]["channels"]),
