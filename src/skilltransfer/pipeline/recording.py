@@ -17,6 +17,7 @@ import numpy as np
 from ..data import DemoSet
 from ..sim.demonstrator import ENDPOINT_SPAN, Demonstrator, GroundTruth
 from .config import PipelineConfig
+from .grouped import load_groups, save_groups
 from .tasks import TASKS
 
 __all__ = ["Calibration", "TRUTH_FIELDS", "load_truth", "record", "save_truth"]
@@ -91,17 +92,9 @@ def record(config: PipelineConfig) -> tuple[DemoSet, Calibration, list[GroundTru
 
 def save_truth(truths: list[GroundTruth], names: tuple[str, ...], path: str | Path) -> Path:
     """The evaluation's ground truth (:data:`TRUTH_FIELDS` per demonstration) as one ``.npz``."""
-    arrays = {f"{name}/{key}": np.asarray(getattr(truth, key)) for name, truth in zip(names, truths)
-              for key in TRUTH_FIELDS}
-    np.savez_compressed(path, **arrays)
-    return Path(path)
+    return save_groups(path, {name: {key: getattr(truth, key) for key in TRUTH_FIELDS} for name, truth in zip(names, truths)})
 
 
 def load_truth(path: str | Path) -> dict[str, dict[str, np.ndarray]]:
     """``{demonstration name: {field: array}}`` as :func:`save_truth` wrote it."""
-    out: dict[str, dict[str, np.ndarray]] = {}
-    with np.load(path, allow_pickle=False) as f:
-        for key in f.files:
-            name, field = key.split("/", 1)
-            out.setdefault(name, {})[field] = f[key]
-    return out
+    return load_groups(path)

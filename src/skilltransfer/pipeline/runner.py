@@ -33,6 +33,7 @@ from ..validation import choice
 from .config import PipelineConfig, is_config_file
 from .evaluation import evaluate
 from .generalisation import CarryMotion, generalise
+from .grouped import load_groups, save_groups
 from .recording import Calibration, load_truth, record, save_truth
 from .reproduction import reproduce_all
 from .segment_skills import learn_segments
@@ -123,11 +124,8 @@ class Pipeline:
 
     def _stiffness(self, progress) -> None:
         stiffness_demos, endpoint = estimate_stiffness(self.state["demos"], self.state["calibration"])
-        arrays = {}
-        for demo in stiffness_demos:
-            arrays[f"{demo.name}/p"] = demo.stiffness[:, 0]
-            arrays[f"{demo.name}/endpoint"] = endpoint[demo.name]
-        np.savez_compressed(self.out / "stiffness.npz", **arrays)
+        save_groups(self.out / "stiffness.npz",
+                    {d.name: {"p": d.stiffness[:, 0], "endpoint": endpoint[d.name]} for d in stiffness_demos})
         self.state.update(stiffness_demos=stiffness_demos, endpoint_stiffness=endpoint)
 
     def _segment(self, progress) -> None:
@@ -145,11 +143,10 @@ class Pipeline:
     def _generalise(self, progress) -> None:
         motions, numbers = generalise(self.state["skills"], self.state["stiffness_demos"],
                                       self.state["segmentation"], self.config)
-        arrays = {}
-        for condition, m in motions.items():
-            arrays.update({f"{condition}/t": m.t, f"{condition}/x": m.x, f"{condition}/p": m.p,
-                           f"{condition}/events": np.array([m.grasp_time, m.release_time, float(m.heavy), m.stiffness_goal])})
-        np.savez_compressed(self.out / "motions.npz", **arrays)
+        save_groups(self.out / "motions.npz",
+                    {c: {"t": m.t, "x": m.x, "p": m.p,
+                         "events": np.array([m.grasp_time, m.release_time, float(m.heavy), m.stiffness_goal])}
+                     for c, m in motions.items()})
         write_json(self.out / "generalisation.json", numbers)
         self.state.update(motions=motions, generalisation=numbers)
 
@@ -160,8 +157,7 @@ class Pipeline:
 
         metrics, traces = reproduce_all(self.state["motions"], self.config, each)
         write_json(self.out / "reproduction.json", metrics)
-        np.savez_compressed(self.out / "traces.npz",
-                            **{f"{c}/{k}": v for c, trace in traces.items() for k, v in trace.items()})
+        save_groups(self.out / "traces.npz", traces)
         self.state.update(reproduction=metrics, traces=traces)
 
     def _evaluate(self, progress) -> None:
@@ -208,10 +204,9 @@ class Pipeline:
         demos = load(out / "demos.h5")
         state.update(demos=demos, calibration=Calibration.load(out / "calibration.npz"))
         if first > STAGES.index("stiffness"):
-            with np.load(out / "stiffness.npz", allow_pickle=False) as f:
-                state["endpoint_stiffness"] = {d.name: f[f"{d.name}/endpoint"] for d in demos}
-                p = {d.name: f[f"{d.name}/p"] for d in demos}
-            state["stiffness_demos"] = with_indicator(demos, p)
+            saved = load_groups(out / "stiffness.npz")
+            state["endpoint_stiffness"] = {d.name: saved[d.name]["endpoint"] for d in demos}
+            state["stiffness_demos"] = with_indicator(demos, {d.name: saved[d.name]["p"] for d in demos})
         if first > STAGES.index("segment"):
             state["segmentation"] = [CarrySegmentation(**s) for s in json.loads((out / "segments.json").read_text())]
         if first > STAGES.index("learn"):
@@ -222,12 +217,7 @@ class Pipeline:
             state["generalisation"] = json.loads((out / "generalisation.json").read_text())
         if first > STAGES.index("reproduce"):
             state["reproduction"] = json.loads((out / "reproduction.json").read_text())
-            with np.load(out / "traces.npz", allow_pickle=False) as f:
-                traces: dict[str, dict[str, np.ndarray]] = {}
-                for key in f.files:
-                    condition, field = key.split("/", 1)
-                    traces.setdefault(condition, {})[field] = f[key]
-            state["traces"] = traces
+            state["traces"] = load_groups(out / "traces.npz")
 
     def results(self) -> dict[str, Any]:
         """What the run measured (JSON-able): configuration, stiffness, segments, generalisation,
@@ -241,11 +231,8 @@ class Pipeline:
 
 
 def _load_motions(path: Path) -> dict[str, CarryMotion]:
-    with np.load(path, allow_pickle=False) as f:
-        conditions = sorted({key.split("/", 1)[0] for key in f.files}, key=lambda c: f.files.index(f"{c}/t"))
-        motions = {}
-        for c in conditions:
-            grasp, release, heavy, goal = f[f"{c}/events"]
-            motions[c] = CarryMotion(f[f"{c}/t"], f[f"{c}/x"], f[f"{c}/p"], float(grasp), float(release), bool(heavy),
-                                     float(goal))
+    motions = {}
+    for c, saved in load_groups(path).items():
+        grasp, release, heavy, goal = saved["events"]
+        motions[c] = CarryMotion(saved["t"], saved["x"], saved["p"], float(grasp), float(release), bool(heavy), float(goal))
     return motions
